@@ -7,10 +7,16 @@ With theta the orientation of the contact normal, folded into [0, pi):
 The fits are the lowest-order Fourier fits: a_c from the exact Fourier coefficients of the
 empirical distribution, a_c = 2 |<exp(2 i theta)>|; <f_n> and <f_t> by linear least squares of the
 contact forces on (1, cos 2 theta, sin 2 theta), which estimates the conditional means without
-binning. Amplitudes are returned >= 0 with their directions; then (B5)
+binning. f0 is the mean normal force over the contacts, as the paper defines it ("f0 is the mean
+force"; Azema & Radjai use the same), not the fitted intercept c0 of <f_n>(theta): with both
+directions aligned c0 = f0 / (1 + a_c a_n / 2), so the intercept would inflate a_n and a_t by
+that cross term (7 % at I ~ 0.1 in dry shear). Amplitudes are returned >= 0 with their
+directions; then (B5)
     mu ~ (a_c + a_n + a_t) / 2      (directions nearly coinciding, cross products neglected).
-f_t is the tangential force on i along t = (-n_y, n_x), n from i to j; swapping i and j leaves
-both f_n, f_t and theta (mod pi) unchanged, so each contact enters once.
+f_t is the tangential force, along t = (-n_y, n_x), that i exerts on j (n from i to j), the sign
+in which it enters sigma = f (x) l; so theta_t, like theta_n, is the direction of the major
+principal stress its part contributes. Swapping i and j leaves f_n, f_t and theta (mod pi)
+unchanged, so each contact enters once.
 """
 from __future__ import annotations
 
@@ -28,7 +34,9 @@ def contacts_in_volume(c: ContactSet, p: Particles, cv: ControlVolume) -> np.nda
 
 
 def anisotropies(theta: np.ndarray, fn: np.ndarray, ft: np.ndarray) -> dict:
-    """a_c, a_n, a_t, theta_c, theta_n, theta_t [rad], f0 from contact orientations and forces."""
+    """a_c, a_n, a_t, theta_c, theta_n, theta_t [rad], f0 from contact orientations and forces.
+
+    theta in [0, pi); fn, ft the normal and tangential forces in the convention of the module."""
     nan = float("nan")
     if theta.size < 4:
         return dict(a_c=nan, a_n=nan, a_t=nan, theta_c=nan, theta_n=nan, theta_t=nan, f0=nan)
@@ -38,18 +46,20 @@ def anisotropies(theta: np.ndarray, fn: np.ndarray, ft: np.ndarray) -> dict:
     a_c = 2 * np.hypot(C, S)
     theta_c = 0.5 * np.arctan2(S, C)
     basis = np.stack([np.ones_like(c2), c2, s2], axis=1)
-    a0, a1, a2 = np.linalg.lstsq(basis, fn, rcond=None)[0]
+    _, a1, a2 = np.linalg.lstsq(basis, fn, rcond=None)[0]
     b1, b2 = np.linalg.lstsq(basis[:, 1:], ft, rcond=None)[0]
+    f0 = fn.mean()
     # -f0 a_t sin 2(th - th_t) = f0 a_t sin 2th_t cos 2th - f0 a_t cos 2th_t sin 2th
     return dict(a_c=float(a_c), theta_c=float(theta_c % np.pi),
-                a_n=float(np.hypot(a1, a2) / a0), theta_n=float(0.5 * np.arctan2(a2, a1) % np.pi),
-                a_t=float(np.hypot(b1, b2) / a0), theta_t=float(0.5 * np.arctan2(b1, -b2) % np.pi),
-                f0=float(a0))
+                a_n=float(np.hypot(a1, a2) / f0), theta_n=float(0.5 * np.arctan2(a2, a1) % np.pi),
+                a_t=float(np.hypot(b1, b2) / f0), theta_t=float(0.5 * np.arctan2(b1, -b2) % np.pi),
+                f0=float(f0))
 
 
 def contact_anisotropies(c: ContactSet, mask: np.ndarray) -> dict:
     theta = np.arctan2(c.normal[mask, 1], c.normal[mask, 0]) % np.pi
-    return anisotropies(theta, c.fn[mask], c.ft[mask])
+    # ContactSet.ft acts on i; the force on j, the one in sigma = f (x) l, is -ft
+    return anisotropies(theta, c.fn[mask], -c.ft[mask])
 
 
 def coordination(c: ContactSet, p: Particles, cv: ControlVolume) -> tuple[float, float, float]:

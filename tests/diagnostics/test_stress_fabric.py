@@ -52,18 +52,39 @@ def test_anisotropy_fit_recovers_known_coefficients():
     th = rng.uniform(0, np.pi, 600_000)
     keep = rng.uniform(0, 1 + a_c, th.size) < 1 + a_c * np.cos(2 * (th - th_c))
     th = th[keep]
-    fn = f0 * (1 + a_n * np.cos(2 * (th - th_n)))
+    # B4 with f0 the mean normal force: the intercept c0 of <f_n>(theta) is f0 / (1 + cross term)
+    c0 = f0 / (1 + 0.5 * a_c * a_n * np.cos(2 * (th_c - th_n)))
+    fn = c0 * (1 + a_n * f0 / c0 * np.cos(2 * (th - th_n)))
     ft = -f0 * a_t * np.sin(2 * (th - th_t))
     r = anisotropies(th, fn, ft)
     # a_c from ~4e5 samples: standard error ~ 2/sqrt(n) ~ 3e-3, so 1e-2 is > 3 sigma
     assert r["a_c"] == pytest.approx(a_c, abs=1e-2)
     assert r["theta_c"] == pytest.approx(th_c, abs=0.03)
-    # the forces follow the model exactly: the least-squares fit is exact
-    assert r["a_n"] == pytest.approx(a_n, rel=1e-10)
+    # f0 is the sample mean of fn, whose P-average is f0 up to the a_c sampling error (~1e-3 f0)
+    assert r["f0"] == pytest.approx(fn.mean(), rel=1e-12)
+    assert r["f0"] == pytest.approx(f0, rel=3e-3)
+    # the forces follow the model exactly: the least-squares Fourier coefficients are exact, so
+    # the amplitudes are exact relative to the sample f0
+    scale = f0 / fn.mean()
+    assert r["a_n"] == pytest.approx(a_n * scale, rel=1e-10)
     assert r["theta_n"] == pytest.approx(th_n, rel=1e-10)
-    assert r["a_t"] == pytest.approx(a_t, rel=1e-10)
+    assert r["a_t"] == pytest.approx(a_t * scale, rel=1e-10)
     assert r["theta_t"] == pytest.approx(th_t, rel=1e-10)
-    assert r["f0"] == pytest.approx(f0, rel=1e-10)
+
+
+def test_tangential_direction_is_that_of_the_stress_it_carries():
+    # tangential forces only, of some sign pattern: theta_t must be the major principal direction
+    # of their own Love-Weber stress sum f (x) l (f on i, l = x_i - x_j), as theta_n is for f_n
+    th = np.linspace(0, np.pi, 400, endpoint=False)
+    n = np.stack([np.cos(th), np.sin(th)], axis=1)
+    ft = 0.3 * np.sin(2 * (th - 0.4))
+    c = _contacts([[0, 1, 1.0, ft[k], *n[k], 1.0, 0.0] for k in range(th.size)])
+    f_t = c.force_on_i() + c.fn[:, None] * c.normal  # drop the normal part
+    sigma = np.einsum("ca,cb->ab", f_t, -c.dist[:, None] * c.normal)
+    w, v = np.linalg.eigh(0.5 * (sigma + sigma.T))
+    major = np.arctan2(v[1, 1], v[0, 1]) % np.pi
+    r = contact_anisotropies(c, np.ones(th.size, bool))
+    assert r["theta_t"] == pytest.approx(major, abs=1e-9)
 
 
 def test_anisotropy_from_contact_set_uses_folded_normals():
@@ -72,7 +93,7 @@ def test_anisotropy_from_contact_set_uses_folded_normals():
     n = np.stack([np.cos(th), np.sin(th)], axis=1)
     rows = [[0, 1, 1 + k, 0.1 * k, *(-n[k] if k % 2 else n[k]), 1.0, 0.0] for k in range(5)]
     r = contact_anisotropies(_contacts(rows), np.ones(5, bool))
-    want = anisotropies(th, 1 + np.arange(5.0), 0.1 * np.arange(5.0))
+    want = anisotropies(th, 1 + np.arange(5.0), -0.1 * np.arange(5.0))
     for k in ("a_c", "a_n", "a_t"):
         assert r[k] == pytest.approx(want[k])
 

@@ -9,12 +9,14 @@ Status (2026-12-13, defaults kn = 1e3 sigma_s, e = 0.5, zeta_t = 1, kt = kn/2, d
 with the tangential spring the quasi-static limit PASSES (I = 1.3e-3: mu = 0.276 +- 0.006 against
 mu_c = 0.280, Phi = 0.810 +- 0.001 against 0.812; without it, law A10 alone, mu was 0.207 and Phi
 0.832; rerun with the current code, kt = 0: 0.214 and 0.829; kt = kn: 0.277 +- 0.006 and 0.814),
-so do the trends, the steadiness and the momentum balance. (B5) FAILS at the top of the
-range: it holds within 7-8.5 % for I <= 2.6e-2 but is off by 11.1 % at I = 8.5e-2. (B5) is first
-order: it sums the amplitudes and drops the cross term a_c a_n / 2 of the exact Fourier stress,
-q/p = (a_c + a_n + a_t) / 2 / (1 + a_c a_n / 2), which accounts for 4 points at low I and 7 at
-I = 8.5e-2 (a_c = 0.43, a_n = 0.32); the remaining 3-4 % is the neglected correlation of branch
-length with force in the polydisperse packing.
+so do the trends, the steadiness and the momentum balance. (B5) PASSES over the whole range:
++4.7 % at I = 1.3e-3 ... 9.0e-3, +6.1 % at 2.6e-2, +7.5 % at 8.5e-2, with f0 the mean normal force
+as the paper defines it (diagnostics.fabric). With the fitted intercept of <f_n>(theta) as f0, as
+before, it was +6.8 ... +11.1 %: the intercept is f0 / (1 + a_c a_n / 2). What remains is first
+order: (B5) drops the cross term of the exact Fourier stress, q/p = (a_c + a_n + a_t) / 2 /
+(1 + a_c a_n / 2), and the correlation of branch length with force in the polydisperse packing.
+theta_c, theta_n and theta_t all lie within 0.09 rad of 3 pi / 4, the major principal direction
+of plane shear, as the paper states.
 """
 import json
 import os
