@@ -10,6 +10,7 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/convergence.smk"
 
 
 report: "workflow/report/workflow.rst"

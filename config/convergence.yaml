@@ -1,0 +1,17 @@
+# Error against run time of the shear cell (issue 7): `snakemake --cores 2 convergence`.
+# Validated by workflow/schemas/convergence.schema.yaml; results under results/convergence/.
+# Two representative cases: an inertial water case (I^2 >> 2 Iv) and a viscous one (2 Iv > I^2).
+# Water is at 0.56 s-1 and 20 Pa so that d/dx = 6 runs: at 1.4 s-1 tau is 0.5053 at d/dx = 6
+# and the density guard stops it after ~1500 steps (tau - 1/2 grows like d/dx at fixed Mach).
+cases:
+  inertial: {eta_f: 1.0e-3, gamma_dot: 0.56, sigma_s: 20.0, density_ratio: 2.5}
+  viscous: {eta_f: 0.1, gamma_dot: 2.8, sigma_s: 50.0, density_ratio: 2.5}
+d_over_dx: [6, 8, 12, 16]
+# Two system sizes of the same height (~20 d of grains): the cell length along the flow doubles.
+sizes:
+  small: {n_grains: 120, length_x_d: 6.0}
+  large: {n_grains: 240, length_x_d: 12.0}
+# Numerics common to every run; the short averaging is the first half of the steady window.
+# mach_max 0.05: at the default 0.1 the density guard stops the water case at d/dx = 6 after
+# ~4700 steps (grains near the moving walls reach lattice Mach 0.05-0.08); at 0.05 it runs.
+numerics: {ramp_strain: 0.5, transient_strain: 1.0, averaging_strain: 4.0, mach_max: 0.05}

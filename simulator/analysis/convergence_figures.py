@@ -1,0 +1,84 @@
+"""Figures and tables of the error-against-run-time study (issue 7), for the report."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from simulator.io import atomic_path  # noqa: E402
+from simulator.studies import fluid_convergence, shear_convergence  # noqa: E402
+
+LABELS = {"mu": r"$\mu$", "phi": r"$\Phi$", "Im": r"$I_m$ ($\alpha_v = 2$)"}
+
+
+def _save(fig, path) -> Path:
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def fluid_figure(table: pd.DataFrame, path) -> Path:
+    """Error against wall time (log-log) of each fluid/coupling benchmark, with its order."""
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for name, g in table.groupby("benchmark"):
+        g = g.sort_values("level")
+        order = fluid_convergence.observed_order(g["level"], g["error"])
+        label = f"{name} (order {order:.2f})" if math.isfinite(order) else f"{name} (round-off)"
+        (line,) = ax.loglog(g["wall_time_s"], g["error"], "o-", label=label)
+        for _, r in g.iterrows():
+            ax.annotate(f"{r['level']}", (r["wall_time_s"], r["error"]), fontsize=7,
+                        textcoords="offset points", xytext=(3, 3), color=line.get_color())
+    ax.set_xlabel("wall time [s] (one core)")
+    ax.set_ylabel("relative error")
+    ax.set_title("Fluid and coupling benchmarks: error against run time\n"
+                 "(labels: nodes per wavelength / width / diameter)", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def shear_figure(assessed: pd.DataFrame, path) -> Path:
+    """|error| of mu, Phi, Im against wall time per case, size and averaging, with the
+    statistical band (2 sigma) as error bars; labels give d/dx."""
+    ok = assessed[assessed["status"] == "ok"]
+    cases = sorted(ok["case"].unique()) or ["(none ran)"]
+    fig, axes = plt.subplots(len(cases), 3, figsize=(12, 3.6 * len(cases)), squeeze=False)
+    styles = {("small", "long"): ("o", "C0"), ("small", "short"): ("o", "C1"),
+              ("large", "long"): ("s", "C2"), ("large", "short"): ("s", "C3")}
+    for row, case in zip(axes, cases):
+        for ax, q in zip(row, shear_convergence.QUANTITIES):
+            for (size, avg), g in ok[ok["case"] == case].groupby(["size", "averaging"]):
+                if q + "_error" not in g:
+                    continue
+                g = g.sort_values("wall_time_s")
+                finest = g["h"] == g["h"].min()
+                # the finest level is the reference unless Richardson extrapolated: hide its 0
+                show = ~finest | np.isfinite(g[q + "_order"])
+                marker, color = styles.get((size, avg), ("^", "k"))
+                ax.errorbar(g["wall_time_s"][show], np.abs(g[q + "_error"][show]),
+                            yerr=2 * g[q + "_band"][show], fmt=marker + "-", color=color,
+                            capsize=2, label=f"{size}, {avg} averaging")
+                for _, r in g[show].iterrows():
+                    ax.annotate(f"{r['d_over_dx']:g}", (r["wall_time_s"], abs(r[q + "_error"])),
+                                fontsize=7, textcoords="offset points", xytext=(3, 3))
+            ax.set_xscale("log")
+            ax.set_yscale("symlog", linthresh=1e-3)
+            ax.set_xlabel("wall time [s] (one core)")
+            ax.set_ylabel(f"|error| of {LABELS[q]}")
+            ax.set_title(f"{case}: {LABELS[q]} (labels: d/dx)", fontsize=9)
+        row[0].legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def write_table(table: pd.DataFrame, path) -> Path:
+    with atomic_path(path) as tmp:
+        table.to_csv(tmp, index=False, float_format="%.6g")
+    return Path(path)

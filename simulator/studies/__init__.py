@@ -1,0 +1,1 @@
+"""Studies: several variants of a scene run and tabulated (convergence, stability)."""

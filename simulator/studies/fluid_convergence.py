@@ -1,0 +1,135 @@
+"""Error against run time of the fluid and coupling benchmarks with known answers (issue 7).
+
+Three problems, each at a ladder of resolutions, each level timed after a warm-up that
+compiles the kernels (so the wall time is the run's, not Numba's):
+
+- ``taylor_green``: decay rate of the kinetic energy of the doubly periodic vortex,
+  E ~ exp(-4 nu k^2 t), on N x N nodes (N = wavelength), tau = 0.8, in diffusive scaling
+  u0 = 0.64 / N (Mach ~ dx, as when dx is refined at fixed physical viscosity and time step
+  ratio). Error: relative error of the fitted rate. Expected order 2: O(dx^2) + O(Ma^2). At
+  fixed u0 = 0.01 instead the error stalls at ~5e-5 from N = 64 (the Mach error).
+- ``poiseuille``: body-force channel between halfway walls, N nodes across, tau = 0.8. With
+  the magic Lambda = 3/16 of the MRT the profile is exact up to round-off at every N (Ginzburg's
+  result for parabolic flows), so the "order" is undefined: the error stays at round-off.
+- ``drag``: fixed disk in a periodic box of side 4 d under a body force (square array of
+  cylinders), d/dx = 8, 16, 32, tau = 1. Error: relative difference of the drag coefficient
+  F / (mu U) / (1 - c) from the Sangani & Acrivos (1982) value for the hydrodynamic radius used
+  (see tests/coupling/test_drag.py). Staircase bounce-back is first order in dx for a curved
+  wall, but the error also oscillates with how the circle meets the lattice.
+
+The observed order is the slope of log(error) against log(1/N) by least squares over the
+levels (NaN where the error sits at round-off).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from simulator.coupling.exchange import MovingGrains, hydrodynamic_forces
+from simulator.lbm import fields
+from simulator.lbm.boundaries import make_boundaries
+from simulator.lbm.collision import Relaxation
+from simulator.lbm.solver import Fluid, FluidState, advance, pre_collision, step
+
+#: resolutions per benchmark (nodes per wavelength, per channel width, per disk diameter)
+LEVELS = {"taylor_green": (16, 32, 64, 128, 256), "poiseuille": (8, 16, 32, 64),
+          "drag": (8, 16, 32)}
+#: below this the error is round-off and carries no order
+ROUND_OFF = 1e-10
+
+
+def taylor_green(n: int, tau: float = 0.8, u0: float | None = None) -> float:
+    """Relative error of the energy decay rate of the Taylor-Green vortex on n x n nodes
+    (u0 defaults to the diffusive scaling 0.64 / n)."""
+    u0 = 0.64 / n if u0 is None else u0
+    rel = Relaxation.mrt(tau)
+    nu, k = rel.nu_lu, 2 * np.pi / n
+    x = np.arange(n) + 0.5
+    X, Y = np.meshgrid(x, x)
+    ux = -u0 * np.cos(k * X) * np.sin(k * Y)
+    uy = u0 * np.sin(k * X) * np.cos(k * Y)
+    p = -u0**2 / 4 * (np.cos(2 * k * X) + np.cos(2 * k * Y))
+    fluid = Fluid(rel)
+    state = FluidState.at_equilibrium(1 + 3 * p, ux, uy)
+    e_fold = 1 / (4 * nu * k * k)
+    times, energy = [], []
+    for _ in range(11):
+        u, v = fields.velocity(pre_collision(fluid, state))
+        times.append(state.step)
+        energy.append((u * u + v * v).sum())
+        state = advance(fluid, state, max(int(e_fold / 10), 1))
+    # the first samples carry the transient of starting from equilibrium
+    rate = -np.polyfit(times[2:], np.log(energy[2:]), 1)[0]
+    return float(abs(rate / (4 * nu * k * k) - 1))
+
+
+def poiseuille(n: int, tau: float = 0.8, u_max: float = 0.01) -> float:
+    """Largest relative velocity error of body-force Poiseuille flow, n nodes across."""
+    rel = Relaxation.mrt(tau)
+    nu = rel.nu_lu
+    fx = 8 * nu * u_max / n**2
+    fluid = Fluid(rel, make_boundaries("walls"), force_lu=(fx, 0.0))
+    # 40 viscous times n^2 / (nu pi^2): the slowest mode has decayed by e^-40
+    state = advance(fluid, FluidState.uniform(n, 2), int(40 * n**2 / (nu * np.pi**2)) + 100)
+    ux, _ = fields.velocity(pre_collision(fluid, state), fluid.force_lu)
+    y = np.arange(n) + 0.5
+    exact = fx / (2 * nu) * y * (n - y)
+    return float(np.abs(ux[:, 0] - exact).max() / exact.max())
+
+
+def sangani_acrivos(c: float) -> float:
+    """Drag coefficient F / (mu U) of a square array of cylinders at solid fraction c."""
+    return 4 * np.pi / (-0.5 * np.log(c) - 0.738 + c - 0.887 * c**2 + 2.039 * c**3)
+
+
+def drag(d: int, tau: float = 1.0) -> float:
+    """Relative error of the drag coefficient of a fixed disk (d nodes) in a 4d periodic box."""
+    L = 4 * d
+    grains = MovingGrains.build([[L / 2, L / 2]], [d / 2], L, L)
+    rel = Relaxation.mrt(tau)
+    nu = rel.nu_lu
+    g = 1e-6 * (8 / d) ** 2  # U ~ 1e-3: Stokes regime (Re ~ 0.01), low Mach
+    fluid = Fluid(rel, boundaries=make_boundaries() + (grains,), force_lu=(g, 0.0))
+    state = FluidState.uniform(L, L)
+    c = np.pi * grains.mapping.r_h[0] ** 2 / L**2
+    # the mean flow relaxes as exp(-t / t_r); 10 t_r leaves e^-10 of the drag
+    t_r = L**2 / (sangani_acrivos(c) * nu)
+    for _ in range(int(10 * t_r)):
+        state = step(fluid, state)
+    force = hydrodynamic_forces(grains)[0][0, 0]
+    ux, _ = fields.velocity(pre_collision(fluid, state), fluid.force_lu)
+    mask = grains.mapping.fluid_mask()
+    u_sup = ux[mask].sum() / L**2
+    return float(abs(force / (nu * u_sup) / (1 - c) / sangani_acrivos(c) - 1))
+
+
+BENCHMARKS = {"taylor_green": taylor_green, "poiseuille": poiseuille, "drag": drag}
+
+
+def observed_order(levels, errors) -> float:
+    """Slope of log(error) against log(level) with the sign of an order (NaN at round-off)."""
+    levels, errors = np.asarray(levels, float), np.asarray(errors, float)
+    ok = errors > ROUND_OFF
+    if ok.sum() < 2:
+        return float("nan")
+    return float(-np.polyfit(np.log(levels[ok]), np.log(errors[ok]), 1)[0])
+
+
+def run_benchmark(name: str, levels=None, progress=None) -> list[dict]:
+    """[{benchmark, level, error, wall_time_s}] for each level (after a compiling warm-up)."""
+    fn = BENCHMARKS[name]
+    levels = LEVELS[name] if levels is None else levels
+    fn(min(levels))  # compile (and warm the cache) outside the timed runs
+    rows = []
+    for level in levels:
+        t0 = time.perf_counter()
+        err = fn(level)
+        wall = time.perf_counter() - t0
+        if not math.isfinite(err):
+            raise FloatingPointError(f"{name} at level {level}: error is {err}")
+        rows.append(dict(benchmark=name, level=int(level), error=err, wall_time_s=wall))
+        if progress:
+            progress(f"{name} level {level}: error {err:.3e} in {wall:.2f} s")
+    return rows

@@ -1,0 +1,172 @@
+"""Error against run time of the shear cell (issue 7): resolution, system size, averaging.
+
+The study runs each representative case (an inertial water case and a viscous one, see
+``config/convergence.yaml``) at several d/dx for two system sizes, as ordinary shear-cell runs
+(:func:`simulator.scenes.shear_cell.run`), each in its own folder. Two averaging lengths come
+from every run without extra cost: the full steady window ("long") and its first half
+("short"), so the statistical error band can be compared with the discretisation error at both.
+
+Error estimate, per (case, size, averaging) and quantity q in {mu, phi, Im}:
+
+- against the finest level h_f (= dx/d): e(h) = q(h) - q(h_f), with the statistical band
+  s(h) = sqrt(sem(h)^2 + sem(h_f)^2) (block-averaged SEMs, independent runs);
+- Richardson, "where the order allows": with the three finest levels h1 < h2 < h3, the
+  observed order p solves (q3 - q2) / (q2 - q1) = (h3^p - h2^p) / (h2^p - h1^p); it is only
+  trusted when both differences exceed twice their statistical band and have the same sign
+  (a monotone, resolved convergence). Then q0 = q1 - (q2 - q1) h1^p / (h2^p - h1^p) and
+  e(h) = q(h) - q0. Otherwise the finest level is the reference and ``order`` is NaN.
+- ``resolved`` = |e| > 2 s: the discretisation error is visible above the noise.
+
+Im = sqrt(I^2 + 2 Iv) uses alpha_v = 2 (paper) and the measured I, Iv of each run.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+from scipy.optimize import brentq
+
+from simulator.diagnostics import steady
+
+QUANTITIES = ("mu", "phi", "Im")
+ALPHA_V = 2.0
+Z_RESOLVED = 2.0
+
+
+def variant_name(case: str, size: str, d_over_dx: float) -> str:
+    return f"{case}_{size}_d{d_over_dx:g}"
+
+
+def variants(spec: dict) -> dict[str, dict]:
+    """Variant name -> {"case_file": mapping of a shear-cell case file, "case", "size",
+    "d_over_dx"}, from the ``config/convergence.yaml`` spec: ``cases`` (name -> physical),
+    ``sizes`` (name -> numerics), ``d_over_dx`` (list), ``numerics`` (common numerics)."""
+    out = {}
+    for case, physical in spec["cases"].items():
+        for size, size_numerics in spec["sizes"].items():
+            for d in spec["d_over_dx"]:
+                numerics = {**spec.get("numerics", {}), **size_numerics, "d_over_dx": float(d)}
+                out[variant_name(case, size, d)] = {
+                    "case_file": {"scene": "shear_cell",
+                                  "physical": {**physical, "group": f"convergence {case}"},
+                                  "numerics": numerics},
+                    "case": case, "size": size, "d_over_dx": float(d)}
+    return out
+
+
+def _im(i, iv):
+    return np.sqrt(np.asarray(i) ** 2 + ALPHA_V * np.asarray(iv))
+
+
+def window_statistics(timeseries: xr.Dataset, start_strain: float) -> dict[str, dict]:
+    """{"long": {q: (mean, sem)}, "short": ...} over the steady window from ``start_strain``
+    (long) and over its first half (short)."""
+    strain = timeseries["strain"].values
+    idx = np.flatnonzero(strain >= start_strain - 1e-12)
+    series = {"mu": timeseries["mu"].values, "phi": timeseries["phi"].values,
+              "Im": _im(timeseries["I"].values, timeseries["Iv"].values)}
+    windows = {"long": idx, "short": idx[: max(idx.size // 2, 1)]}
+    out = {}
+    for name, w in windows.items():
+        out[name] = {}
+        for q, x in series.items():
+            m, _, se = steady.summarize(x[w])
+            out[name][q] = (m, se)
+        out[name]["strain"] = float(strain[w[-1]] - strain[w[0]]) if w.size else 0.0
+    return out
+
+
+def collect(variant_dirs: dict[str, Path], spec: dict) -> pd.DataFrame:
+    """One row per (variant, averaging): case, size, d_over_dx, h = dx/d, mean and sem of each
+    quantity, averaging strain, wall time [s], lattice steps, status ('ok', 'refused', 'failed'),
+    message."""
+    rows = []
+    for name, study in variants(spec).items():
+        folder = Path(variant_dirs[name])
+        base = dict(variant=name, case=study["case"], size=study["size"],
+                    d_over_dx=study["d_over_dx"], h=1.0 / study["d_over_dx"])
+        status = json.loads((folder / "status.json").read_text())
+        if status["status"] != "ok":
+            for avg in ("long", "short"):
+                rows.append(dict(base, averaging=avg, status=status["status"],
+                                 message=status["message"], wall_time_s=status["wall_time"]))
+            continue
+        run = json.loads((folder / "run.json").read_text())
+        with xr.open_dataset(folder / "timeseries.nc") as ts, \
+                xr.open_dataset(folder / "steady.nc") as st:
+            stats = window_statistics(ts.load(), float(st["steady_start_strain"].values))
+            is_steady = int(st["steady"].values)
+        for avg, values in stats.items():
+            row = dict(base, averaging=avg, status="ok", message="", steady=is_steady,
+                       wall_time_s=run["wall_time"], lbm_steps=run["lbm_steps"],
+                       averaging_strain=values["strain"])
+            for q in QUANTITIES:
+                row[q], row[q + "_sem"] = values[q]
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def richardson(h, q, sem, z: float = Z_RESOLVED) -> tuple[float, float]:
+    """(order p, extrapolated q0) from the three finest levels, or (nan, nan) when the
+    convergence is not monotone and resolved above ``z`` statistical bands (module doc)."""
+    order = np.argsort(h)[:3]
+    if order.size < 3:
+        return math.nan, math.nan
+    (h1, h2, h3), (q1, q2, q3), (s1, s2, s3) = h[order], q[order], sem[order]
+    d21, d32 = q2 - q1, q3 - q2
+    if not (abs(d21) > z * math.hypot(s1, s2) and abs(d32) > z * math.hypot(s2, s3)
+            and d21 * d32 > 0):
+        return math.nan, math.nan
+    target = d32 / d21
+
+    def g(p):
+        return (h3**p - h2**p) / (h2**p - h1**p) - target
+
+    try:
+        p = brentq(g, 0.05, 8.0)
+    except ValueError:  # no order in (0.05, 8) reproduces the ratio
+        return math.nan, math.nan
+    return p, q1 - d21 * h1**p / (h2**p - h1**p)
+
+
+def assess(table: pd.DataFrame) -> pd.DataFrame:
+    """Adds, per quantity, ``{q}_reference``, ``{q}_order``, ``{q}_error``, ``{q}_band`` and
+    ``{q}_resolved`` (see the module docstring) to the rows that ran."""
+    ok = table[table["status"] == "ok"].copy()
+    parts = []
+    for _, g in ok.groupby(["case", "size", "averaging"]):
+        g = g.sort_values("h").copy()
+        finest = g.iloc[0]
+        for q in QUANTITIES:
+            p, q0 = richardson(g["h"].values, g[q].values, g[q + "_sem"].values)
+            reference = q0 if math.isfinite(q0) else finest[q]
+            g[q + "_order"] = p
+            g[q + "_reference"] = reference
+            g[q + "_error"] = g[q] - reference
+            g[q + "_band"] = np.hypot(g[q + "_sem"], finest[q + "_sem"])
+            g.loc[g.index == finest.name, q + "_band"] = finest[q + "_sem"]
+            g[q + "_resolved"] = (np.abs(g[q + "_error"]) > Z_RESOLVED * g[q + "_band"]).astype(int)
+        parts.append(g)
+    assessed = pd.concat(parts) if parts else ok
+    return pd.concat([assessed, table[table["status"] != "ok"]], ignore_index=True)
+
+
+def cheapest_unresolved(assessed: pd.DataFrame, averaging: str = "long") -> pd.DataFrame:
+    """Per (case, size): the cheapest d/dx whose mu, phi and Im errors all lie within
+    ``Z_RESOLVED`` statistical bands of the reference, with its wall time."""
+    rows = []
+    ok = assessed[(assessed["status"] == "ok") & (assessed["averaging"] == averaging)]
+    for (case, size), g in ok.groupby(["case", "size"]):
+        fine = g[[bool((g.loc[i, [q + "_resolved" for q in QUANTITIES]] == 0).all())
+                  for i in g.index]]
+        if fine.empty:
+            rows.append(dict(case=case, size=size, d_over_dx=math.nan, wall_time_s=math.nan))
+        else:
+            best = fine.sort_values("wall_time_s").iloc[0]
+            rows.append(dict(case=case, size=size, d_over_dx=best["d_over_dx"],
+                             wall_time_s=best["wall_time_s"]))
+    return pd.DataFrame(rows)

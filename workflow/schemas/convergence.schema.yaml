@@ -1,0 +1,28 @@
+$schema: https://json-schema.org/draft/2020-12/schema
+description: The shear-cell convergence study (config/convergence.yaml), `snakemake convergence`.
+type: object
+additionalProperties: false
+required: [cases, d_over_dx, sizes]
+properties:
+  cases:
+    type: object
+    description: case name -> physical values (eta_f [Pa s], gamma_dot [s-1], sigma_s [Pa],
+      density_ratio [1]), as in a case file
+    minProperties: 1
+    additionalProperties:
+      type: object
+  d_over_dx:
+    type: array
+    description: resolutions d/dx to run, at least three for the Richardson estimate
+    minItems: 3
+    items: {type: number, exclusiveMinimum: 0}
+  sizes:
+    type: object
+    description: system-size name -> numerics (n_grains, length_x_d)
+    minProperties: 1
+    additionalProperties:
+      type: object
+  numerics:
+    type: object
+    default: {}
+    description: numerics common to every run (keys of simulator.cases.Numerics)
