@@ -5,7 +5,7 @@
 # Keys and defaults: workflow/schemas/config.schema.yaml; omitted numerics take the defaults of
 # simulator.cases.Numerics (the paper does not give its cell length: length_x_d stays 20 d).
 results: results/paper
-cases: config/cases.tsv
+cases: config/paper_cases.tsv   # water up to 5.6 s-1 (the default table stops at 0.56)
 rho_f: 1000.0
 d_mean: 2.5e-3
 threads: 4                     # Numba threads per case = --cpus-per-task of its SLURM job

@@ -127,11 +127,16 @@ def test_profile_declares_the_cluster_settings():  # no cluster needed: in the d
     assert "slurm-init-seconds-before-status-checks" in profile
 
 
-def test_paper_config_is_the_default_table_at_the_papers_resolution():  # default run too
+def test_paper_config_is_the_papers_table_at_the_papers_resolution():  # default run too
+    import pandas as pd
+
     paper = yaml.safe_load((ROOT / "config/paper.yaml").read_text())
-    default = yaml.safe_load((ROOT / "config/config.yaml").read_text())
     assert paper["numerics"]["n_grains"] == 1253 and paper["numerics"]["d_over_dx"] >= 33
-    assert paper["results"] == "results/paper" and paper["cases"] == default["cases"]
+    assert paper["results"] == "results/paper"
+    # the paper's water cases up to 5.6 s-1, which the default table (d/dx = 8) cannot run
+    table = pd.read_csv(ROOT / paper["cases"], sep="\t", comment="#")
+    water = table[table.eta_f == 1e-3]
+    assert len(table) >= 72 and water.gamma_dot.max() == 5.6
 
 
 @pytest.mark.slurm

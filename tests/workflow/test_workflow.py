@@ -71,3 +71,20 @@ def test_case_file_rule_writes_a_valid_case(tmp_path):
     assert data.pop("scene") == "shear_cell"
     case = case_from_mapping(data)
     assert case.key == "eta0.05_gd1_s50_r2.5" and case.numerics.n_grains == conf["numerics"]["n_grains"]
+
+
+def test_every_default_case_is_inside_the_stability_window():
+    # The default campaign must run, not be refused: plan each case's lattice (the column
+    # height estimated from the grain count, as `python -m simulator check` does).
+    import pandas as pd
+
+    from simulator.cases import Case, Physical
+    from simulator.scenes import shear_cell
+
+    config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    table = pd.read_csv(ROOT / config["cases"], sep="\t", comment="#")
+    numerics = Numerics(**config["numerics"])
+    for row in table.itertuples():
+        case = Case(Physical(eta_f=row.eta_f, gamma_dot=row.gamma_dot, sigma_s=row.sigma_s,
+                             density_ratio=row.density_ratio), numerics)
+        shear_cell.plan_lattice(case, shear_cell.estimated_column_height(case))
