@@ -24,23 +24,36 @@ T = sum (x_b - X) x dP over the grain's links. Without the u_b terms (the classi
 grain moving with a uniform flow would feel a spurious force ~ rho |U| per unit perimeter; with
 them it feels none, because the bounced value is then the equilibrium the fluid already has.
 
-Solid nodes hold the equilibrium at ``rho_solid`` and the local solid velocity: the fused kernel
-still updates them, and this keeps them finite, keeps the run-time monitor meaningful and gives
-an uncovered node a sane starting state. Fluid nodes never read a solid node except through a
-link, so these values do not enter the fluid.
+Solid nodes hold the equilibrium at ``rho_solid`` and the local solid velocity: this keeps them
+finite, keeps the run-time monitor meaningful and gives an uncovered node a sane starting state.
+Fluid nodes never read a solid node except through a link, so these values do not enter the
+fluid.
 
-The component must come after the periodic fillers in ``Fluid.boundaries``: link values are
-written into the exact slot the fluid node pulls, which is a halo column for a link that crosses
-the periodic edge in x.
+Two ways to run it, with the same fluid, forces and torques to round-off
+(tests/coupling/test_fused.py):
+
+- ``MovingGrains.apply``, a halo filler over the mapping's link list (the reference): the solid
+  fill, then one write per link. It must come after the periodic fillers in
+  ``Fluid.boundaries``: link values are written into the exact slot the fluid node pulls, which
+  is a halo column for a link that crosses the periodic edge in x. The fused kernel then
+  collides every node, the solid ones included.
+- :func:`stream_with_grains` (the coupled step's): no link list, the links are found from the
+  owner map as the lattice is scanned once (:func:`bounce_back_owned`), and the fused kernel
+  collides the fluid nodes only; the solid nodes' equilibrium goes straight into the step's
+  output. At Phi = 0.8 this is what removed the link search, the link pass and the solid fill
+  (benchmarks/coupled.md).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+import numba
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from simulator.coupling.mapping import GAP_LU, KERNEL, Mapping, map_grains, nearest_image
+from simulator.lbm import solver
+from simulator.lbm.stream import stream_collide
 from simulator.lbm.lattice import EX, EY, OPP, W
 
 
@@ -114,6 +127,124 @@ def bounce_back_links(f, nx, pos, vel, omega, link_start, link_y, link_x, link_d
         mass[g] = m_sum
 
 
+# --------------------------------------------------------------------------- the fused step
+@njit(inline="always", error_model="numpy")
+def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, acc):
+    """The link (x, j) of fluid node (y, x) into the node x + e_j of grain g, j = opp(q): write
+    f_q := f*_j(x) - 6 w_j rho_0 e_j . u_b into the slot of x + e_j that x pulls along q (raw,
+    unwrapped: a halo column at the x edge), add its dP, torque and mass to ``acc[g]`` =
+    (F_x, F_y, T, mass), exactly as :func:`bounce_back_links` does per link; return nothing."""
+    rx = nearest_image(x - 0.5 + 0.5 * ex_j - pos[g, 0], nx)
+    ry = y - 0.5 + 0.5 * ey_j - pos[g, 1]
+    ubx = vel[g, 0] - omega[g] * ry
+    uby = vel[g, 1] + omega[g] * rx
+    fj = f[j, y, x]
+    fo = fj - 6.0 * w_j * rho0 * (ex_j * ubx + ey_j * uby)
+    f[q, y + ey_j, x + ex_j] = fo
+    dpx = ex_j * (fj + fo) + gi * ubx * (fo - fj)
+    dpy = ey_j * (fj + fo) + gi * uby * (fo - fj)
+    acc[g, 0] += dpx
+    acc[g, 1] += dpy
+    acc[g, 2] += rx * dpy - ry * dpx
+    acc[g, 3] += fo - fj
+
+
+@njit(parallel=True, **KERNEL)
+def bounce_back_owned(f, f_dst, nx, owner, pos, vel, omega, rho0, gi, share, ex, ey, w, force,
+                      torque, mass, blocks):
+    """The moving bounce-back of :func:`bounce_back_links` with the links found on the fly
+    from ``owner`` instead of a list: every fluid node x that would pull along q from a node
+    x - e_q = x + e_j owned by grain g gets the bounced value in that slot of ``f`` (j =
+    opp(q)), and its rest population f_0(x) gains ``share[g]`` per such link (the mass defect
+    of :mod:`simulator.coupling.refill`, as ``restore_mass`` gives it). Run it after the other
+    halo fillers, then :func:`simulator.lbm.stream.stream_collide` with ``solid=owner``, which
+    collides only fluid nodes: they read solid nodes only through these slots, so ``f`` needs
+    no solid fill.
+
+    The solid nodes of ``f_dst`` (the step's output, which the kernel leaves alone there) get
+    f_eq(rho_0, u_s), u_s the local solid velocity, as the solid fill gave them before the
+    link path's collision: the stored state stays finite and near rho_0 for the run-time
+    monitor (left stale, the bounced slots mixed into it reached |rho - 1| = 0.12 in
+    tests/coupling/test_acceptance.py), and a diagnostic that streams the stored state sees a
+    moving wall next to a fluid node.
+
+    Writes those slots and f_0 of ``f``, the solid nodes of ``f_dst``, and per grain ``force``
+    (N, 2), ``torque`` (N,), ``mass`` (N,): the momentum, torque and mass its links exchange
+    during the stream that follows, the sums of :func:`bounce_back_links` (in another order:
+    equal to round-off). The rows are cut into ``blocks`` blocks (one per thread), each with
+    its own sums, added in block order: no race, and the result does not depend on the
+    scheduling.
+    """
+    ny = f.shape[1] - 2
+    n_grains = torque.shape[0]
+    blocks = max(1, min(blocks, ny))
+    partial = np.zeros((blocks, n_grains, 4))
+    for blk in prange(blocks):
+        acc = partial[blk]
+        for y in range(1 + blk * ny // blocks, 1 + (blk + 1) * ny // blocks):
+            om = owner[y - 1]
+            oc = owner[y]
+            op = owner[y + 1]
+            for x in range(1, nx + 1):
+                g = oc[x]
+                if g >= 0:
+                    ux, uy, _, _ = solid_velocity(g, y, x, nx, pos, vel, omega)
+                    set_equilibrium(f_dst, y, x, rho0, ux, uy, ex, ey, w)
+                    continue
+                # owner of x - e_q for q = 1..8 (the halo columns hold the periodic images)
+                o1 = oc[x - 1]
+                o2 = om[x - 1]
+                o3 = om[x]
+                o4 = om[x + 1]
+                o5 = oc[x + 1]
+                o6 = op[x + 1]
+                o7 = op[x]
+                o8 = op[x - 1]
+                # -1 has every bit set: the AND is negative iff all eight are fluid
+                if (o1 & o2 & o3 & o4 & o5 & o6 & o7 & o8) < 0:
+                    continue
+                s0 = 0.0
+                if o1 >= 0:
+                    _bounce(f, y, x, 1, 5, -1, 0, 1 / 9, o1, nx, pos, vel, omega, rho0, gi, acc)
+                    s0 += share[o1]
+                if o2 >= 0:
+                    _bounce(f, y, x, 2, 6, -1, -1, 1 / 36, o2, nx, pos, vel, omega, rho0, gi, acc)
+                    s0 += share[o2]
+                if o3 >= 0:
+                    _bounce(f, y, x, 3, 7, 0, -1, 1 / 9, o3, nx, pos, vel, omega, rho0, gi, acc)
+                    s0 += share[o3]
+                if o4 >= 0:
+                    _bounce(f, y, x, 4, 8, 1, -1, 1 / 36, o4, nx, pos, vel, omega, rho0, gi, acc)
+                    s0 += share[o4]
+                if o5 >= 0:
+                    _bounce(f, y, x, 5, 1, 1, 0, 1 / 9, o5, nx, pos, vel, omega, rho0, gi, acc)
+                    s0 += share[o5]
+                if o6 >= 0:
+                    _bounce(f, y, x, 6, 2, 1, 1, 1 / 36, o6, nx, pos, vel, omega, rho0, gi, acc)
+                    s0 += share[o6]
+                if o7 >= 0:
+                    _bounce(f, y, x, 7, 3, 0, 1, 1 / 9, o7, nx, pos, vel, omega, rho0, gi, acc)
+                    s0 += share[o7]
+                if o8 >= 0:
+                    _bounce(f, y, x, 8, 4, -1, 1, 1 / 36, o8, nx, pos, vel, omega, rho0, gi, acc)
+                    s0 += share[o8]
+                f[0, y, x] += s0
+    for g in range(n_grains):
+        fx_sum = 0.0
+        fy_sum = 0.0
+        t_sum = 0.0
+        m_sum = 0.0
+        for blk in range(blocks):
+            fx_sum += partial[blk, g, 0]
+            fy_sum += partial[blk, g, 1]
+            t_sum += partial[blk, g, 2]
+            m_sum += partial[blk, g, 3]
+        force[g, 0] = fx_sum
+        force[g, 1] = fy_sum
+        torque[g] = t_sum
+        mass[g] = m_sum
+
+
 @dataclass(frozen=True)
 class MovingGrains:
     """Grains as a boundary of the fluid step: ``apply(f, nx)`` like the walls.
@@ -123,7 +254,13 @@ class MovingGrains:
     ``torque_lu`` (N,) are written by every ``apply``: the momentum the grains receive from the
     fluid during the stream that follows (see :func:`hydrodynamic_forces`); ``mass_lu`` (N,) the
     mass the moving-wall terms give the fluid in that stream (zero at rest; used by
-    :func:`simulator.coupling.refill.move_grains` to keep the fluid mass exact).
+    :func:`simulator.coupling.refill.move_grains` to keep the fluid mass exact); ``share_lu``
+    (N,) the mass each link of a grain gives its fluid end's rest population in the next fused
+    stream (:func:`stream_with_grains`; written by ``move_grains`` when the mapping does not
+    list its links, zero otherwise).
+
+    ``apply`` runs them as the last halo filler (the mapping must list its links);
+    :func:`stream_with_grains` is the other way of the module docstring.
 
     ``galilean_invariant`` (default) selects Wen et al.'s exchange; False gives the classical
     one, which together with the covering/uncovering impulses of ``move_grains`` conserves fluid
@@ -137,6 +274,7 @@ class MovingGrains:
     force_lu: np.ndarray
     torque_lu: np.ndarray
     mass_lu: np.ndarray
+    share_lu: np.ndarray
     rho_solid: float = 1.0
     galilean_invariant: bool = True
 
@@ -144,7 +282,7 @@ class MovingGrains:
         n = self.mapping.n_grains
         for name, shape in (("pos_lu", (n, 2)), ("vel_lu", (n, 2)), ("omega_lu", (n,)),
                             ("force_lu", (n, 2)), ("torque_lu", (n,)),
-                            ("mass_lu", (n,))):
+                            ("mass_lu", (n,)), ("share_lu", (n,))):
             a = getattr(self, name)
             if a.shape != shape or a.dtype != np.float64:
                 raise ValueError(f"{name} must be a float64 array of shape {shape}, got "
@@ -155,19 +293,24 @@ class MovingGrains:
     @classmethod
     def build(cls, pos_lu, radius_lu, ny: int, nx: int, vel_lu=None, omega_lu=None,
               gap_lu: float = GAP_LU, rho_solid: float = 1.0,
-              galilean_invariant: bool = True) -> "MovingGrains":
-        """Map the grains and allocate the force buffers (velocities default to rest)."""
-        mapping = map_grains(pos_lu, radius_lu, ny, nx, gap_lu)
+              galilean_invariant: bool = True, links: bool = True) -> "MovingGrains":
+        """Map the grains and allocate the force buffers (velocities default to rest).
+        ``links=False``: the mapping counts its links without listing them (for
+        :func:`stream_with_grains` only)."""
+        mapping = map_grains(pos_lu, radius_lu, ny, nx, gap_lu, links)
         n = mapping.n_grains
         pos = np.array(pos_lu, dtype=np.float64).reshape(n, 2)
         vel = np.zeros((n, 2)) if vel_lu is None else np.array(vel_lu, np.float64).reshape(n, 2)
         omega = np.zeros(n) if omega_lu is None else np.array(omega_lu, np.float64).reshape(n)
         return cls(mapping=mapping, pos_lu=pos, vel_lu=vel, omega_lu=omega,
                    force_lu=np.zeros((n, 2)), torque_lu=np.zeros(n), mass_lu=np.zeros(n),
-                   rho_solid=rho_solid, galilean_invariant=galilean_invariant)
+                   share_lu=np.zeros(n), rho_solid=rho_solid, galilean_invariant=galilean_invariant)
 
     def apply(self, f: np.ndarray, nx: int) -> None:
         m = self.mapping
+        if not m.links:
+            raise ValueError("these grains' mapping does not list its links (links=False): run "
+                             "them with stream_with_grains, not as a halo filler")
         fill_solid_equilibrium(f, nx, self.pos_lu, self.vel_lu, self.omega_lu, m.solid_start,
                                m.solid_y, m.solid_x, self.rho_solid, EX, EY, W)
         # After the solid fill: link slots live in solid nodes (or their halo images).
@@ -175,6 +318,26 @@ class MovingGrains:
                           m.link_x, m.link_dir, EX, EY, OPP, W, self.rho_solid,
                           float(self.galilean_invariant),
                           self.force_lu, self.torque_lu, self.mass_lu)
+
+
+def stream_with_grains(fluid: "solver.Fluid", state: "solver.FluidState",
+                       grains: MovingGrains) -> "solver.FluidState":
+    """One fluid step with the grains found from the owner map: the halo fillers of ``fluid``
+    (walls, periodicity; not the grains, see :func:`with_grains` for the other way), the
+    bounce-back into the slots fluid nodes pull and the solid nodes' equilibrium
+    (:func:`bounce_back_owned`), then the fused kernel on the fluid nodes only. Writes
+    ``grains.force_lu``, ``torque_lu``, ``mass_lu`` as ``apply`` does and returns the new state
+    (the input one is consumed, as by :func:`simulator.lbm.solver.step`)."""
+    solver.fill_halo(fluid, state)
+    owner = grains.mapping.owner
+    bounce_back_owned(state.f, state.f_next, state.nx, owner, grains.pos_lu, grains.vel_lu,
+                      grains.omega_lu, grains.rho_solid, float(grains.galilean_invariant),
+                      grains.share_lu, EX, EY, W, grains.force_lu, grains.torque_lu,
+                      grains.mass_lu, numba.get_num_threads())
+    r = fluid.relaxation
+    stream_collide(state.f, state.f_next, state.nx, r.s_e, r.s_eps, r.s_q, r.s_nu,
+                   fluid.force_lu[0], fluid.force_lu[1], owner)
+    return solver.swapped(state)
 
 
 def hydrodynamic_forces(grains: MovingGrains) -> tuple[np.ndarray, np.ndarray]:

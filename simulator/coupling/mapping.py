@@ -46,11 +46,15 @@ class Mapping:
     """Solid nodes and boundary links of N grains on an (ny, nx) lattice.
 
     owner (ny+2, nx+2) int64: -1 fluid, else the grain index; same indices as ``f``'s first two
-    axes; the halo stays -1 (walls and periodic images are not owned).
+    axes; the halo rows stay -1 (walls are not owned), the halo columns 0 and nx+1 hold the
+    periodic images of columns nx and 1, so that a pull kernel can read the owner of any source
+    node x - e_q unwrapped, as it reads ``f``.
     solid_y, solid_x: the solid nodes of grain g are ``solid_*[solid_start[g]:solid_start[g+1]]``.
-    link_y, link_x, link_dir: the links of grain g are ``link_*[link_start[g]:link_start[g+1]]``;
-    (link_y, link_x) is the fluid node (interior indices) and link_dir the direction j into the
-    solid.
+    link_start: grain g has ``link_start[g+1] - link_start[g]`` boundary links. links: whether
+    they are listed: link_y, link_x, link_dir then give the links of grain g as
+    ``link_*[link_start[g]:link_start[g+1]]``, (link_y, link_x) the fluid node (interior indices)
+    and link_dir the direction j into the solid; without (``links=False``, what the fused step of
+    :mod:`simulator.coupling.exchange` needs) they are empty and only the counts are kept.
     r_h: hydrodynamic radii (N,); gap_lu: the gap used; conflicts: nodes inside two grains'
     hydrodynamic disks (only possible when two grains overlap by more than 2 gap; such a node is
     given to the lower index).
@@ -67,6 +71,7 @@ class Mapping:
     link_x: np.ndarray
     link_dir: np.ndarray
     link_start: np.ndarray
+    links: bool
     r_h: np.ndarray
     gap_lu: float
     conflicts: int
@@ -128,6 +133,16 @@ def nearest_image(dx, nx):
     return dx
 
 
+@njit(inline="always", **KERNEL)
+def set_owner(owner, j, i, nx, g):
+    """owner[j, i] = g for an interior node, and in its periodic image in the halo columns."""
+    owner[j, i] = g
+    if i == 1:
+        owner[j, nx + 1] = g
+    if i == nx:
+        owner[j, 0] = g
+
+
 @njit(**KERNEL)
 def _box(c, r, lo, hi):
     """Index range [a, b] of nodes k (at k - 1/2) with |k - 1/2 - c| < r, clipped to [lo, hi]
@@ -162,7 +177,7 @@ def mark_solid(owner, pos, r_h, moved, counts):
                 if dx * dx + dy * dy < r2:
                     i = wrap_index(ii, nx)
                     if owner[j, i] < 0:
-                        owner[j, i] = g
+                        set_owner(owner, j, i, nx, g)
                         n += 1
                     elif owner[j, i] != g:
                         conflicts += 1
@@ -192,10 +207,11 @@ def node_margin(pos, r_h, moved, margin):
 @njit(**KERNEL)
 def clear_solid(owner, solid_start, solid_y, solid_x, moved):
     """Return the listed solid nodes of the moved grains to the fluid (cost ~ their number)."""
+    nx = owner.shape[1] - 2
     for g in range(solid_start.shape[0] - 1):
         if moved[g]:
             for k in range(solid_start[g], solid_start[g + 1]):
-                owner[solid_y[k], solid_x[k]] = -1
+                set_owner(owner, solid_y[k], solid_x[k], nx, -1)
 
 
 @njit(**KERNEL)
@@ -222,6 +238,40 @@ def collect_solid(owner, pos, r_h, moved, solid_start, solid_y, solid_x, old_sta
                     solid_y[k] = j
                     solid_x[k] = i
                     k += 1
+
+
+@njit(inline="always", **KERNEL)
+def link_fluid_end(owner, ys, xs, d, ex, ey, ny, nx):
+    """Fluid end (y_f, x_f) = x_s - e_d of a boundary link into the solid node (ys, xs), or
+    y_f = -1 when there is none: x_s - e_d in a wall's halo row (the wall fills it) or solid
+    itself (the grain's interior or an overlapping grain)."""
+    yf = ys - ey[d]
+    if yf < 1 or yf > ny:
+        return -1, 0
+    xf = wrap_index(xs - ex[d], nx)
+    if owner[yf, xf] >= 0:
+        return -1, 0
+    return yf, xf
+
+
+@njit(**KERNEL)
+def count_links(owner, solid_start, solid_y, solid_x, ex, ey, moved, old_start, link_start):
+    """Offsets ``link_start`` of the links of :func:`boundary_links`, counted, not listed: the
+    moved grains' anew, the others' from ``old_start``."""
+    ny = owner.shape[0] - 2
+    nx = owner.shape[1] - 2
+    k = 0
+    for g in range(solid_start.shape[0] - 1):
+        link_start[g] = k
+        if not moved[g]:
+            k += old_start[g + 1] - old_start[g]
+            continue
+        for d in range(1, 9):
+            for m in range(solid_start[g], solid_start[g + 1]):
+                yf, _ = link_fluid_end(owner, solid_y[m], solid_x[m], d, ex, ey, ny, nx)
+                if yf >= 0:
+                    k += 1
+    link_start[solid_start.shape[0] - 1] = k
 
 
 @njit(**KERNEL)
@@ -252,12 +302,9 @@ def boundary_links(owner, solid_start, solid_y, solid_x, ex, ey, moved, old_star
         # direction outermost: a grain's links then touch one plane f[opp(j)] at a time
         for d in range(1, 9):
             for m in range(solid_start[g], solid_start[g + 1]):
-                yf = solid_y[m] - ey[d]
-                if yf < 1 or yf > ny:
-                    continue  # the wall's halo row: the wall fills it
-                xf = wrap_index(solid_x[m] - ex[d], nx)
-                if owner[yf, xf] >= 0:
-                    continue  # solid-solid (own interior or an overlapping grain): no fluid end
+                yf, xf = link_fluid_end(owner, solid_y[m], solid_x[m], d, ex, ey, ny, nx)
+                if yf < 0:
+                    continue
                 link_y[k] = yf
                 link_x[k] = xf
                 link_dir[k] = d
@@ -265,9 +312,10 @@ def boundary_links(owner, solid_start, solid_y, solid_x, ex, ey, moved, old_star
     link_start[solid_start.shape[0] - 1] = k
 
 
-def _build(owner: np.ndarray, pos: np.ndarray, r_h: np.ndarray, gap_lu: float,
+def _build(owner: np.ndarray, pos: np.ndarray, r_h: np.ndarray, gap_lu: float, links: bool,
            old: "Mapping | None" = None, moved: np.ndarray | None = None) -> Mapping:
-    """Mark, list and link the ``moved`` grains (all when ``old`` is None), keep the others'."""
+    """Mark, list and link (or count the links of) the ``moved`` grains (all when ``old`` is
+    None), keep the others'."""
     n = r_h.shape[0]
     if old is None:
         moved = np.ones(n, dtype=np.int8)
@@ -290,21 +338,25 @@ def _build(owner: np.ndarray, pos: np.ndarray, r_h: np.ndarray, gap_lu: float,
     solid_x = np.empty(solid_start[-1], dtype=np.int64)
     collect_solid(owner, pos, r_h, moved, solid_start, solid_y, solid_x, *old_solid)
     link_start = np.zeros(n + 1, dtype=np.int64)
-    # kept grains copy their links, a listed one has at most 8 per solid node: allocating only
-    # that (not 8 per solid node for all) avoids faulting in ~7 MB per step at Phi = 0.8
-    kept = np.diff(old_links[0])[moved == 0].sum() if old is not None else 0
-    capacity = int(kept + 8 * counts[moved == 1].sum())
-    link_y = np.empty(capacity, dtype=np.int64)
-    link_x = np.empty(capacity, dtype=np.int64)
-    link_dir = np.empty(capacity, dtype=np.int64)
-    boundary_links(owner, solid_start, solid_y, solid_x, EX, EY, moved, *old_links, link_start,
-                   link_y, link_x, link_dir)
-    n_links = link_start[-1]
-    link_y, link_x, link_dir = link_y[:n_links], link_x[:n_links], link_dir[:n_links]
+    if links:
+        # kept grains copy their links, a listed one has at most 8 per solid node: allocating
+        # only that (not 8 per solid node for all) avoids faulting in ~7 MB per step at Phi = 0.8
+        kept = np.diff(old_links[0])[moved == 0].sum() if old is not None else 0
+        capacity = int(kept + 8 * counts[moved == 1].sum())
+        link_y = np.empty(capacity, dtype=np.int64)
+        link_x = np.empty(capacity, dtype=np.int64)
+        link_dir = np.empty(capacity, dtype=np.int64)
+        boundary_links(owner, solid_start, solid_y, solid_x, EX, EY, moved, *old_links,
+                       link_start, link_y, link_x, link_dir)
+        n_links = link_start[-1]
+        link_y, link_x, link_dir = link_y[:n_links], link_x[:n_links], link_dir[:n_links]
+    else:
+        count_links(owner, solid_start, solid_y, solid_x, EX, EY, moved, old_links[0], link_start)
+        link_y = link_x = link_dir = np.empty(0, dtype=np.int64)
     return Mapping(owner=owner, solid_y=solid_y, solid_x=solid_x, solid_start=solid_start,
                    link_y=link_y, link_x=link_x, link_dir=link_dir, link_start=link_start,
-                   r_h=r_h, gap_lu=float(gap_lu), conflicts=int(conflicts), ref_pos=ref_pos,
-                   margin=margin, moved=moved)
+                   links=bool(links), r_h=r_h, gap_lu=float(gap_lu), conflicts=int(conflicts),
+                   ref_pos=ref_pos, margin=margin, moved=moved)
 
 
 def _check_positions(pos_lu, r_h, nx: int) -> np.ndarray:
@@ -320,14 +372,16 @@ def _check_positions(pos_lu, r_h, nx: int) -> np.ndarray:
     return pos
 
 
-def map_grains(pos_lu, radius_lu, ny: int, nx: int, gap_lu: float = GAP_LU) -> Mapping:
+def map_grains(pos_lu, radius_lu, ny: int, nx: int, gap_lu: float = GAP_LU,
+               links: bool = True) -> Mapping:
     """Solid nodes and links of grains at ``pos_lu`` (N, 2) with contact radii ``radius_lu`` (N,)
     on an (ny, nx) lattice, all in lattice units. Allocates the owner map once (use
-    :func:`remap` as grains move)."""
+    :func:`remap` as grains move). ``links=False`` counts the links without listing them (the
+    fused step needs only the counts; every remap keeps the choice)."""
     r_h = hydrodynamic_radius(radius_lu, gap_lu)
     pos = _check_positions(pos_lu, r_h, nx)
     owner = np.full((ny + 2, nx + 2), -1, dtype=np.int64)
-    return _build(owner, pos, r_h, gap_lu)
+    return _build(owner, pos, r_h, gap_lu, links)
 
 
 def moved_grains(old: Mapping, pos_lu) -> np.ndarray:
@@ -355,4 +409,4 @@ def remap(old: Mapping, pos_lu, moved: np.ndarray | None = None) -> Mapping:
     pos = _check_positions(pos_lu, old.r_h, old.shape[1])
     moved = moved_grains(old, pos) if moved is None else moved
     clear_solid(old.owner, old.solid_start, old.solid_y, old.solid_x, moved)
-    return _build(old.owner, pos, old.r_h, old.gap_lu, old, moved)
+    return _build(old.owner, pos, old.r_h, old.gap_lu, old.links, old, moved)

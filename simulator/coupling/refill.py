@@ -175,6 +175,15 @@ def restore_mass(f, link_start, link_y, link_x, defect):
             f[0, link_y[k], link_x[k]] += share
 
 
+@njit(**KERNEL)
+def mass_shares(link_start, defect, share):
+    """share[g] = -defect[g] / n_g (n_g links; 0 without links): what :func:`restore_mass` adds
+    per link, for the fused step to add as it streams (one share per bounced population)."""
+    for g in range(link_start.shape[0] - 1):
+        n = link_start[g + 1] - link_start[g]
+        share[g] = -defect[g] / n if n > 0 else 0.0
+
+
 def move_grains(grains: MovingGrains, f: np.ndarray, nx: int, pos_lu, vel_lu, omega_lu,
                 conserve_mass: bool = True):
     """Grains at new positions and velocities: remap, refill uncovered nodes in ``f``.
@@ -183,7 +192,9 @@ def move_grains(grains: MovingGrains, f: np.ndarray, nx: int, pos_lu, vel_lu, om
     component (its force buffers shared with ``grains``) and the momentum the grains receive
     from covered minus uncovered nodes, in lattice units (per step: a force). ``f`` is the
     state's stored array, between two steps. Put the new component in the fluid with
-    :func:`simulator.coupling.exchange.with_grains` before the next step. ``grains.mass_lu``
+    :func:`simulator.coupling.exchange.with_grains` before the next step (or pass it to
+    :func:`simulator.coupling.exchange.stream_with_grains`, which a mapping without link lists
+    needs: its mass defect is then in ``share_lu`` instead of already in ``f``). ``grains.mass_lu``
     must be the link mass of the step just taken (the one ``apply`` wrote), as it is when this
     follows the step.
     """
@@ -202,7 +213,10 @@ def move_grains(grains: MovingGrains, f: np.ndarray, nx: int, pos_lu, vel_lu, om
     n_unc = refill_uncovered(f, nx, new.owner, old.solid_start, old.solid_y, old.solid_x, crossed,
                              pos, vel, omega, grains.rho_solid, EX, EY, W, impulse, angular,
                              defect)
-    if conserve_mass:
+    share = np.zeros(n)
+    if conserve_mass and new.links:
         restore_mass(f, new.link_start, new.link_y, new.link_x, defect)
-    moved = replace(grains, mapping=new, pos_lu=pos, vel_lu=vel, omega_lu=omega)
+    elif conserve_mass:  # the fused step adds it as it streams (no link list to walk here)
+        mass_shares(new.link_start, defect, share)
+    moved = replace(grains, mapping=new, pos_lu=pos, vel_lu=vel, omega_lu=omega, share_lu=share)
     return moved, impulse, angular, int(n_cov), int(n_unc)

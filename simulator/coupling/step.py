@@ -8,7 +8,9 @@ One lattice step of duration dt (the fluid's, from :mod:`simulator.units`):
     2. DEM    ``n_sub`` velocity-Verlet sub-steps of dt / n_sub with that force held;
     3. move   the grains on the lattice: covered fluid leaves, uncovered nodes are refilled
               (:func:`simulator.coupling.refill.move_grains`), impulse per grain;
-    4. fluid  one stream-collide step with the grains' moving bounce-back as the last halo filler;
+    4. fluid  one stream-collide step with the grains' moving bounce-back inside the kernel
+              (:func:`simulator.coupling.exchange.stream_with_grains`; ``fused=False``: as the
+              last halo filler over a link list, the reference the fused path is tested against);
     5. force  classical momentum exchange over the links + covering/uncovering impulses
               (lattice units), converted to SI at the next ``hold``.
 
@@ -41,7 +43,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from simulator.coupling.exchange import MovingGrains, hydrodynamic_forces, with_grains
+from simulator.coupling.exchange import (MovingGrains, hydrodynamic_forces, stream_with_grains,
+                                         with_grains)
 from simulator.coupling.light import added_mass_si, with_virtual_mass
 from simulator.coupling.refill import move_grains
 from simulator.dem import integrate
@@ -84,7 +87,9 @@ class Coupling:
     units: lattice <-> SI; n_sub: DEM sub-steps per lattice step; mass_si (N,): the grains'
     true masses [kg m-1]; added_si (N,): virtual mass m_a [kg m-1] (0: remedy off);
     grain_force_si (N, 2): constant non-hydrodynamic force on the grains [N m-1] (e.g. reduced
-    weight); average: hold (F_n + F_(n-1))/2 instead of F_n.
+    weight); average: hold (F_n + F_(n-1))/2 instead of F_n; fused: the bounce-back inside the
+    stream-collide kernel (False: over the link list as a halo filler, same results to
+    round-off, ~4x slower at Phi = 0.8, kept as the reference, benchmarks/coupled.md).
     """
 
     fluid: solver.Fluid
@@ -94,6 +99,7 @@ class Coupling:
     added_si: np.ndarray
     grain_force_si: np.ndarray
     average: bool = True
+    fused: bool = True
 
 
 @dataclass(frozen=True)
@@ -122,20 +128,22 @@ def lattice_view(units: LatticeUnits, p: Particles):
 def build(fluid: solver.Fluid, fluid_state: solver.FluidState, units: LatticeUnits,
           particles: Particles, law: np.ndarray, *, gap_lu: float = 1.0,
           virtual_mass: float = 0.0, average: bool = True, grain_force_si=None,
-          dt_fraction: float = integrate.DEFAULT_DT_FRACTION, wall=None):
+          dt_fraction: float = integrate.DEFAULT_DT_FRACTION, wall=None, fused: bool = True):
     """(Coupling, CoupledState) for ``particles`` (SI, true masses) in ``fluid``.
 
     The DEM step is dt / n_sub with n_sub from :func:`subcycle_ratio`. ``average`` (default) holds
     the two-step mean force; ``virtual_mass`` = C_V > 0 adds C_V rho_f pi r_h^2 to the free
     grains (Schwarz et al. 2015, :mod:`simulator.coupling.light`; measured to help only with the
     one-step force and tau >~ 0.8, and to hurt with the average at tau <= 0.55: off by default).
-    ``grain_force_si`` (N, 2) or (2,): constant force on the grains [N m-1].
+    ``grain_force_si`` (N, 2) or (2,): constant force on the grains [N m-1]. ``fused``: see
+    :class:`Coupling` (the link lists are built only for ``fused=False``).
     """
     ny, nx = fluid_state.shape
     n = particles.n
     pos, vel, omega = lattice_view(units, particles)
     grains = MovingGrains.build(pos, particles.radius / units.dx_si, ny, nx, vel_lu=vel,
-                                omega_lu=omega, gap_lu=gap_lu, galilean_invariant=False)
+                                omega_lu=omega, gap_lu=gap_lu, galilean_invariant=False,
+                                links=not fused)
     r_h_si = grains.mapping.r_h * units.dx_si
     added = virtual_mass * added_mass_si(r_h_si, units.rho_si, particles.kind)
     # without the remedy the DEM integrates the caller's Particles object itself
@@ -146,7 +154,8 @@ def build(fluid: solver.Fluid, fluid_state: solver.FluidState, units: LatticeUni
     grain_force = np.zeros((n, 2)) if grain_force_si is None else \
         np.array(np.broadcast_to(grain_force_si, (n, 2)), dtype=np.float64)
     model = Coupling(fluid=fluid, units=units, n_sub=n_sub, mass_si=particles.mass.copy(),
-                     added_si=added, grain_force_si=grain_force, average=average)
+                     added_si=added, grain_force_si=grain_force, average=average,
+                     fused=fused)
     state = CoupledState(fluid=fluid_state, grains=grains, dem=dem, force_lu=np.zeros((n, 3)),
                          previous_lu=np.zeros((n, 3)), vel_start_si=particles.vel.copy(),
                          vel_before_si=particles.vel.copy())
@@ -181,7 +190,10 @@ def step(c: Coupling, s: CoupledState) -> CoupledState:
     dem = integrate.advance(s.dem, c.n_sub)
     grains, impulse, angular, _, _ = move_grains(s.grains, s.fluid.f, s.fluid.nx,
                                                  *lattice_view(c.units, dem.particles))
-    fluid = solver.step(with_grains(c.fluid, grains), s.fluid)
+    if c.fused:
+        fluid = stream_with_grains(c.fluid, s.fluid, grains)
+    else:
+        fluid = solver.step(with_grains(c.fluid, grains), s.fluid)
     return CoupledState(fluid=fluid, grains=grains, dem=dem,
                         force_lu=exchange(grains, impulse, angular), previous_lu=s.force_lu,
                         vel_start_si=vel_start, vel_before_si=s.vel_start_si,

@@ -76,12 +76,22 @@ class Fluid:
             raise ValueError(f"force_lu={self.force_lu!r} must be two finite numbers (F_x, F_y)")
 
 
-def step(fluid: Fluid, state: FluidState) -> FluidState:
+def fill_halo(fluid: Fluid, state: FluidState) -> None:
+    """Run the halo fillers of ``fluid`` on ``state.f`` (in their order)."""
     for boundary in fluid.boundaries:
         boundary.apply(state.f, state.nx)
+
+
+def swapped(state: FluidState) -> FluidState:
+    """The state after a kernel wrote ``state.f_next``: buffers swapped, one step more."""
+    return FluidState(f=state.f_next, f_next=state.f, nx=state.nx, step=state.step + 1)
+
+
+def step(fluid: Fluid, state: FluidState) -> FluidState:
+    fill_halo(fluid, state)
     r = fluid.relaxation
     stream_collide(state.f, state.f_next, state.nx, r.s_e, r.s_eps, r.s_q, r.s_nu, *fluid.force_lu)
-    return FluidState(f=state.f_next, f_next=state.f, nx=state.nx, step=state.step + 1)
+    return swapped(state)
 
 
 def pre_collision(fluid: Fluid, state: FluidState) -> np.ndarray:
@@ -89,8 +99,7 @@ def pre_collision(fluid: Fluid, state: FluidState) -> np.ndarray:
 
     Filling the halo here is harmless: the next :func:`step` fills it again from the same data.
     """
-    for boundary in fluid.boundaries:
-        boundary.apply(state.f, state.nx)
+    fill_halo(fluid, state)
     return fields.streamed(state.f, state.nx)
 
 

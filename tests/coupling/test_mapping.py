@@ -143,3 +143,25 @@ def test_partial_remaps_give_the_mapping_of_a_fresh_build():
             return set(zip(mp.link_y[a:b], mp.link_x[a:b], mp.link_dir[a:b]))
 
         assert nodes(m) == nodes(fresh) and links(m) == links(fresh)
+
+
+def test_counted_links_and_owner_halo_follow_partial_remaps():
+    """links=False keeps only the link counts: after 200 partial remaps of grains crossing the
+    periodic x edge they equal those of a fresh listed build, and the owner's halo columns hold
+    the periodic images of columns nx and 1 (what the fused step reads unwrapped)."""
+    rng = np.random.default_rng(5)
+    ny, nx = 40, 44
+    pos = np.array([[1.0, 8.0], [12.0, 20.0], [25.0, 9.0], [40.0, 30.0]])
+    radius = np.array([5.0, 6.0, 4.5, 5.5])
+    m = map_grains(pos, radius, ny, nx, links=False)
+    assert not m.links and m.link_y.size == 0
+    for _ in range(200):
+        pos = pos + [0.05, 0.0] + 0.01 * rng.standard_normal(pos.shape)
+        pos[:, 0] %= nx
+        m = remap(m, pos)
+        o = m.owner
+        np.testing.assert_array_equal(o[1:-1, 0], o[1:-1, nx])
+        np.testing.assert_array_equal(o[1:-1, nx + 1], o[1:-1, 1])
+    fresh = map_grains(pos, radius, ny, nx)
+    np.testing.assert_array_equal(m.owner, fresh.owner)
+    np.testing.assert_array_equal(m.link_start, fresh.link_start)

@@ -1,0 +1,59 @@
+"""The fused step (bounce-back inside the stream-collide kernel) against the link-list path."""
+import numpy as np
+import pytest
+
+from simulator.coupling import step as cs
+
+from ._scenes import box
+
+# five disks, two of them straddling or heading across the periodic x edge, thrown at each
+# other so that they touch (DEM contacts) and spun so that the rotation enters u_b
+POS = [[2.0, 12.5], [15.3, 11.8], [26.2, 12.6], [40.2, 25.4], [13.1, 27.7]]
+RADIUS = [5.0, 5.5, 4.5, 5.0, 6.0]
+VEL = [[-0.04, 0.01], [0.03, 0.0], [-0.02, 0.015], [0.045, -0.01], [0.0, -0.02]]
+OMEGA = [0.004, -0.003, 0.002, 0.0, -0.004]
+
+
+def pair(**options):
+    """The same walled box built for both paths, grains spinning (omega in lattice units)."""
+    runs = []
+    for fused in (False, True):
+        c, s = box(POS, RADIUS, 2.0, ny=40, nx=48, vel_lu=VEL, y="walls", tau=0.6,
+                   fused=fused, **options)
+        s.dem.particles.omega[:] = np.array(OMEGA) / c.units.dt_si
+        runs.append((c, s))
+    return runs
+
+
+def fluid_nodes(s):
+    fi = s.fluid.interior()
+    return fi[:, s.grains.mapping.fluid_mask()]
+
+
+@pytest.mark.parametrize("average", [True, False])
+def test_fused_step_gives_the_link_path_fluid_forces_and_torques_to_round_off(average):
+    """100 steps with grains crossing the x edge, touching and rotating: the owner map, the fluid
+    on every fluid node, the exchanged force and torque and the grain positions of the fused
+    step equal those of the link-list path to round-off (<= 1e-12 of their scale; the sums run
+    in another order)."""
+    (c0, s0), (c1, s1) = pair(average=average)
+    assert not s1.grains.mapping.links and s0.grains.mapping.links
+    crossed = set()
+    contacts = 0.0
+    for _ in range(100):
+        s0 = cs.step(c0, s0)
+        s1 = cs.step(c1, s1)
+        np.testing.assert_array_equal(s1.grains.mapping.owner, s0.grains.mapping.owner)
+        np.testing.assert_array_equal(s1.grains.mapping.link_start, s0.grains.mapping.link_start)
+        np.testing.assert_allclose(fluid_nodes(s1), fluid_nodes(s0), rtol=0, atol=1e-12 * 0.5)
+        scale = np.abs(s0.force_lu).max()
+        np.testing.assert_allclose(s1.force_lu, s0.force_lu, rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(s1.dem.particles.pos, s0.dem.particles.pos, rtol=0,
+                                   atol=1e-12 * s0.dem.length_x)
+        first, last = s0.grains.mapping.owner[1:-1, 1], s0.grains.mapping.owner[1:-1, -2]
+        crossed |= set(first[first >= 0]) & set(last[last >= 0])  # a grain on both edges
+        contacts = max(contacts, np.abs(s0.dem.particles.force).max())
+    assert crossed and contacts > 0  # the x edge was crossed and grains touched
+    assert np.isfinite(s1.fluid.f).all()  # solid nodes keep finite (frozen) values
+    cs.check(c1, s1)  # and the run-time monitor still passes
+
