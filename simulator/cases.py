@@ -21,6 +21,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 from simulator import units
+from simulator.coupling.mapping import GAP_MIN_LU
 from simulator.scenes.config import described
 
 ETA_WATER = 1.0e-3  # Pa s, the paper's eta_w
@@ -71,8 +72,9 @@ class Numerics:
     n_grains: int = described(400, "number of free grains")
     length_x_d: float = described(20.0, "periodic cell length along the flow, in mean diameters")
     d_over_dx: float = described(8.0, "resolution: mean diameter over lattice spacing")
-    gap_lu: float = described(1.0, "contact radius minus hydrodynamic radius, in lattice spacings "
-                       "(keeps a fluid node between touching grains)")
+    gap_d: float = described(0.125, "contact radius minus hydrodynamic radius, over the mean "
+                             "diameter (keeps fluid between touching grains; fixed in d so that "
+                             "the pore geometry does not change with d_over_dx; 1 node at 8)")
     fluid_height_ratio: float = described(1.25, "height of the fluid domain over the height of the "
                                    "granular column after compaction")
     stiffness_ratio: float = described(1000.0, "kappa = kn / sigma_s")
@@ -93,7 +95,7 @@ class Numerics:
     seed: int = described(0, "random seed of the packing")
 
     def __post_init__(self):
-        _positive(self, "n_grains", "length_x_d", "d_over_dx", "gap_lu", "stiffness_ratio",
+        _positive(self, "n_grains", "length_x_d", "d_over_dx", "gap_d", "stiffness_ratio",
                   "mach_max", "averaging_strain", "sample_strain")
         if not self.fluid_height_ratio >= 1.0:
             raise ValueError(f"key 'fluid_height_ratio' must be >= 1 (the fluid fills a larger "
@@ -110,6 +112,20 @@ class Numerics:
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"key {name!r} must be >= 0, got {getattr(self, name)!r}")
         units.StabilityWindow(self.tau_min, self.tau_max, self.mach_max)  # validates the bounds
+        if self.gap_lu < GAP_MIN_LU:
+            raise ValueError(
+                f"key 'gap_d' = {self.gap_d:g} is {self.gap_lu:.3g} lattice spacings at d_over_dx = "
+                f"{self.d_over_dx:g}, below the {GAP_MIN_LU:.4f} that keeps a fluid node between "
+                f"touching grains: use gap_d >= {GAP_MIN_LU / self.d_over_dx:.4g} or a finer lattice")
+
+    @property
+    def gap_lu(self) -> float:
+        """The gap in lattice spacings. Fixed in d, not in nodes: with a gap of one node the
+        hydrodynamic radius r - 1 grows towards r as d/dx is refined, so the pores, the
+        permeability and the lubrication between grains change with the resolution (measured:
+        at d/dx = 16 with a one-node gap the fluid density guard trips in the squeezed gaps
+        near the walls, ~7000 steps into a viscous case that runs with gap_d = 1/6)."""
+        return self.gap_d * self.d_over_dx
 
     @property
     def window(self) -> units.StabilityWindow:

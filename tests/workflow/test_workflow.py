@@ -55,7 +55,9 @@ def test_dry_run_plans_one_simulate_job_per_case():
     assert proc.returncode == 0, proc.stderr
     counts = {line.split()[0]: int(line.split()[1]) for line in proc.stdout.splitlines()
               if len(line.split()) == 2 and line.split()[1].isdigit()}
-    assert counts["simulate"] == 73 and counts["aggregate"] == 1 and counts["report"] == 1
+    import pandas as pd
+    n_cases = len(pd.read_csv(ROOT / "config/cases.tsv", sep="\t", comment="#"))
+    assert counts["simulate"] == n_cases and counts["aggregate"] == 1 and counts["report"] == 1
 
 
 @needs_snakemake
@@ -88,3 +90,10 @@ def test_every_default_case_is_inside_the_stability_window():
         case = Case(Physical(eta_f=row.eta_f, gamma_dot=row.gamma_dot, sigma_s=row.sigma_s,
                              density_ratio=row.density_ratio), numerics)
         shear_cell.plan_lattice(case, shear_cell.estimated_column_height(case))
+
+
+def test_default_campaign_table_has_no_duplicate_case():
+    import pandas as pd
+    t = pd.read_csv(ROOT / "config/cases.tsv", sep="\t", comment="#")
+    keys = ["eta_f", "gamma_dot", "sigma_s", "density_ratio"]
+    assert not t.duplicated(keys).any(), t[t.duplicated(keys, keep=False)]

@@ -45,11 +45,12 @@ properties:
         type: number
         default: 8.0
         description: 'resolution: mean diameter over lattice spacing'
-      gap_lu:
+      gap_d:
         type: number
-        default: 1.0
-        description: contact radius minus hydrodynamic radius, in lattice spacings (keeps a fluid node
-          between touching grains)
+        default: 0.125
+        description: contact radius minus hydrodynamic radius, over the mean diameter (keeps fluid
+          between touching grains; fixed in d so that the pore geometry does not change with d_over_dx;
+          1 node at 8)
       fluid_height_ratio:
         type: number
         default: 1.25
