@@ -10,8 +10,10 @@ d_over_dx: [6, 8, 12, 16]
 # Two system sizes of the same height (~20 d of grains): the cell length along the flow doubles.
 sizes:
   small: {n_grains: 120, length_x_d: 6.0}
-  large: {n_grains: 240, length_x_d: 12.0}
+  large: {n_grains: 200, length_x_d: 10.0}
 # Numerics common to every run; the short averaging is the first half of the steady window.
-# mach_max 0.05: at the default 0.1 the density guard stops the water case at d/dx = 6 after
-# ~4700 steps (grains near the moving walls reach lattice Mach 0.05-0.08); at 0.05 it runs.
-numerics: {ramp_strain: 0.5, transient_strain: 1.0, averaging_strain: 4.0, mach_max: 0.05}
+# mach_max 0.03 for every level, so that only d/dx changes: measured on the water case, the
+# density guard stops it at d/dx = 6 after ~4700 steps at the default 0.1 and at d/dx = 16
+# after ~6400 steps at 0.05 (grains near the moving walls outrun the wall speed the Mach
+# bound is planned for); at 0.03 it runs.
+numerics: {ramp_strain: 0.5, transient_strain: 1.0, averaging_strain: 3.0, mach_max: 0.03}
