@@ -39,9 +39,9 @@ Two ways to run it, with the same fluid, forces and torques to round-off
   collides every node, the solid ones included.
 - :func:`stream_with_grains` (the coupled step's): no link list, the links are found from the
   owner map as the lattice is scanned once (:func:`bounce_back_owned`), and the fused kernel
-  collides the fluid nodes only; the solid nodes' equilibrium goes straight into the step's
-  output. At Phi = 0.8 this is what removed the link search, the link pass and the solid fill
-  (benchmarks/coupled.md).
+  collides the fluid nodes only; the solid nodes' equilibrium is written only where the stored
+  state is read (:func:`fill_solid`). At Phi = 0.8 this removed the link search, the link pass
+  and the solid fill from the step (benchmarks/coupled.md).
 """
 from __future__ import annotations
 
@@ -150,8 +150,8 @@ def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, ac
 
 
 @njit(parallel=True, **KERNEL)
-def bounce_back_owned(f, f_dst, nx, owner, pos, vel, omega, rho0, gi, share, ex, ey, w, force,
-                      torque, mass, blocks):
+def bounce_back_owned(f, nx, owner, pos, vel, omega, rho0, gi, share, force, torque, mass,
+                      blocks):
     """The moving bounce-back of :func:`bounce_back_links` with the links found on the fly
     from ``owner`` instead of a list: every fluid node x that would pull along q from a node
     x - e_q = x + e_j owned by grain g gets the bounced value in that slot of ``f`` (j =
@@ -159,21 +159,15 @@ def bounce_back_owned(f, f_dst, nx, owner, pos, vel, omega, rho0, gi, share, ex,
     of :mod:`simulator.coupling.refill`, as ``restore_mass`` gives it). Run it after the other
     halo fillers, then :func:`simulator.lbm.stream.stream_collide` with ``solid=owner``, which
     collides only fluid nodes: they read solid nodes only through these slots, so ``f`` needs
-    no solid fill.
+    no solid fill, and the solid nodes of the output keep what that buffer held (copies of
+    finite values: stale states and bounced slots; :func:`fill_solid` tidies them where the
+    stored state is read).
 
-    The solid nodes of ``f_dst`` (the step's output, which the kernel leaves alone there) get
-    f_eq(rho_0, u_s), u_s the local solid velocity, as the solid fill gave them before the
-    link path's collision: the stored state stays finite and near rho_0 for the run-time
-    monitor (left stale, the bounced slots mixed into it reached |rho - 1| = 0.12 in
-    tests/coupling/test_acceptance.py), and a diagnostic that streams the stored state sees a
-    moving wall next to a fluid node.
-
-    Writes those slots and f_0 of ``f``, the solid nodes of ``f_dst``, and per grain ``force``
-    (N, 2), ``torque`` (N,), ``mass`` (N,): the momentum, torque and mass its links exchange
-    during the stream that follows, the sums of :func:`bounce_back_links` (in another order:
-    equal to round-off). The rows are cut into ``blocks`` blocks (one per thread), each with
-    its own sums, added in block order: no race, and the result does not depend on the
-    scheduling.
+    Writes those slots and f_0 of ``f``, and per grain ``force`` (N, 2), ``torque`` (N,),
+    ``mass`` (N,): the momentum, torque and mass its links exchange during the stream that
+    follows, the sums of :func:`bounce_back_links` (in another order: equal to round-off). The
+    rows are cut into ``blocks`` blocks (one per thread), each with its own sums, added in block
+    order: no race, and the result does not depend on the scheduling.
     """
     ny = f.shape[1] - 2
     n_grains = torque.shape[0]
@@ -186,10 +180,7 @@ def bounce_back_owned(f, f_dst, nx, owner, pos, vel, omega, rho0, gi, share, ex,
             oc = owner[y]
             op = owner[y + 1]
             for x in range(1, nx + 1):
-                g = oc[x]
-                if g >= 0:
-                    ux, uy, _, _ = solid_velocity(g, y, x, nx, pos, vel, omega)
-                    set_equilibrium(f_dst, y, x, rho0, ux, uy, ex, ey, w)
+                if oc[x] >= 0:
                     continue
                 # owner of x - e_q for q = 1..8 (the halo columns hold the periodic images)
                 o1 = oc[x - 1]
@@ -324,20 +315,32 @@ def stream_with_grains(fluid: "solver.Fluid", state: "solver.FluidState",
                        grains: MovingGrains) -> "solver.FluidState":
     """One fluid step with the grains found from the owner map: the halo fillers of ``fluid``
     (walls, periodicity; not the grains, see :func:`with_grains` for the other way), the
-    bounce-back into the slots fluid nodes pull and the solid nodes' equilibrium
-    (:func:`bounce_back_owned`), then the fused kernel on the fluid nodes only. Writes
-    ``grains.force_lu``, ``torque_lu``, ``mass_lu`` as ``apply`` does and returns the new state
-    (the input one is consumed, as by :func:`simulator.lbm.solver.step`)."""
+    bounce-back into the slots fluid nodes pull (:func:`bounce_back_owned`), then the fused
+    kernel on the fluid nodes only. Writes ``grains.force_lu``, ``torque_lu``, ``mass_lu`` as
+    ``apply`` does and returns the new state (the input one is consumed, as by
+    :func:`simulator.lbm.solver.step`), whose solid nodes are stale until
+    :func:`fill_solid`."""
     solver.fill_halo(fluid, state)
     owner = grains.mapping.owner
-    bounce_back_owned(state.f, state.f_next, state.nx, owner, grains.pos_lu, grains.vel_lu,
-                      grains.omega_lu, grains.rho_solid, float(grains.galilean_invariant),
-                      grains.share_lu, EX, EY, W, grains.force_lu, grains.torque_lu,
-                      grains.mass_lu, numba.get_num_threads())
+    bounce_back_owned(state.f, state.nx, owner, grains.pos_lu, grains.vel_lu, grains.omega_lu,
+                      grains.rho_solid, float(grains.galilean_invariant), grains.share_lu,
+                      grains.force_lu, grains.torque_lu, grains.mass_lu, numba.get_num_threads())
     r = fluid.relaxation
     stream_collide(state.f, state.f_next, state.nx, r.s_e, r.s_eps, r.s_q, r.s_nu,
                    fluid.force_lu[0], fluid.force_lu[1], owner)
     return solver.swapped(state)
+
+
+def fill_solid(state: "solver.FluidState", grains: MovingGrains) -> None:
+    """f_eq(rho_solid, u_s) on the solid nodes of ``state.f`` (the stored state), which
+    :func:`stream_with_grains` leaves stale: for whatever reads the stored state there (the
+    run-time monitor; a diagnostic that streams it, which then sees the moving wall next to a
+    fluid node). Not needed by the steps themselves; ~ one solid fill, so run it where the
+    state is read, not every step (left stale, the bounced slots mixed into old states reached
+    |rho - 1| = 0.12 on a solid node in tests/coupling/test_acceptance.py)."""
+    m = grains.mapping
+    fill_solid_equilibrium(state.f, state.nx, grains.pos_lu, grains.vel_lu, grains.omega_lu,
+                           m.solid_start, m.solid_y, m.solid_x, grains.rho_solid, EX, EY, W)
 
 
 def hydrodynamic_forces(grains: MovingGrains) -> tuple[np.ndarray, np.ndarray]:

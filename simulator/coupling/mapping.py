@@ -312,6 +312,30 @@ def boundary_links(owner, solid_start, solid_y, solid_x, ex, ey, moved, old_star
     link_start[solid_start.shape[0] - 1] = k
 
 
+@njit(**KERNEL)
+def relist(owner, pos, r_h, moved, old_start, old_y, old_x, ref_pos, margin):
+    """Mark, list and take the margins of the ``moved`` grains, keep the others' lists (one
+    compiled call: the NumPy glue around the separate kernels cost more than the kernels on
+    small lattices). Updates ``ref_pos`` and ``margin`` of the moved grains in place; returns
+    (conflicts, solid_start, solid_y, solid_x)."""
+    n = r_h.shape[0]
+    counts = np.empty(n, dtype=np.int64)
+    for g in range(n):
+        counts[g] = old_start[g + 1] - old_start[g]
+        if moved[g]:
+            ref_pos[g, 0] = pos[g, 0]
+            ref_pos[g, 1] = pos[g, 1]
+    conflicts = mark_solid(owner, pos, r_h, moved, counts)
+    node_margin(pos, r_h, moved, margin)
+    solid_start = np.zeros(n + 1, dtype=np.int64)
+    for g in range(n):
+        solid_start[g + 1] = solid_start[g] + counts[g]
+    solid_y = np.empty(solid_start[n], dtype=np.int64)
+    solid_x = np.empty(solid_start[n], dtype=np.int64)
+    collect_solid(owner, pos, r_h, moved, solid_start, solid_y, solid_x, old_start, old_y, old_x)
+    return conflicts, solid_start, solid_y, solid_x
+
+
 def _build(owner: np.ndarray, pos: np.ndarray, r_h: np.ndarray, gap_lu: float, links: bool,
            old: "Mapping | None" = None, moved: np.ndarray | None = None) -> Mapping:
     """Mark, list and link (or count the links of) the ``moved`` grains (all when ``old`` is
@@ -319,28 +343,21 @@ def _build(owner: np.ndarray, pos: np.ndarray, r_h: np.ndarray, gap_lu: float, l
     n = r_h.shape[0]
     if old is None:
         moved = np.ones(n, dtype=np.int8)
-        counts = np.zeros(n, dtype=np.int64)
         empty = np.empty(0, dtype=np.int64)
         old_solid = (np.zeros(n + 1, dtype=np.int64), empty, empty)
         old_links = (np.zeros(n + 1, dtype=np.int64), empty, empty, empty)
         ref_pos, margin = pos.copy(), np.zeros(n)
     else:
-        counts = np.diff(old.solid_start)
         old_solid = (old.solid_start, old.solid_y, old.solid_x)
         old_links = (old.link_start, old.link_y, old.link_x, old.link_dir)
         ref_pos, margin = old.ref_pos.copy(), old.margin.copy()
-        ref_pos[moved == 1] = pos[moved == 1]
-    conflicts = mark_solid(owner, pos, r_h, moved, counts)
-    node_margin(pos, r_h, moved, margin)
-    solid_start = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(counts, out=solid_start[1:])
-    solid_y = np.empty(solid_start[-1], dtype=np.int64)
-    solid_x = np.empty(solid_start[-1], dtype=np.int64)
-    collect_solid(owner, pos, r_h, moved, solid_start, solid_y, solid_x, *old_solid)
+    conflicts, solid_start, solid_y, solid_x = relist(owner, pos, r_h, moved, *old_solid,
+                                                      ref_pos, margin)
     link_start = np.zeros(n + 1, dtype=np.int64)
     if links:
         # kept grains copy their links, a listed one has at most 8 per solid node: allocating
         # only that (not 8 per solid node for all) avoids faulting in ~7 MB per step at Phi = 0.8
+        counts = np.diff(solid_start)
         kept = np.diff(old_links[0])[moved == 0].sum() if old is not None else 0
         capacity = int(kept + 8 * counts[moved == 1].sum())
         link_y = np.empty(capacity, dtype=np.int64)
@@ -352,19 +369,28 @@ def _build(owner: np.ndarray, pos: np.ndarray, r_h: np.ndarray, gap_lu: float, l
         link_y, link_x, link_dir = link_y[:n_links], link_x[:n_links], link_dir[:n_links]
     else:
         count_links(owner, solid_start, solid_y, solid_x, EX, EY, moved, old_links[0], link_start)
-        link_y = link_x = link_dir = np.empty(0, dtype=np.int64)
+        link_y = link_x = link_dir = _NO_LINKS
     return Mapping(owner=owner, solid_y=solid_y, solid_x=solid_x, solid_start=solid_start,
                    link_y=link_y, link_x=link_x, link_dir=link_dir, link_start=link_start,
                    links=bool(links), r_h=r_h, gap_lu=float(gap_lu), conflicts=int(conflicts),
                    ref_pos=ref_pos, margin=margin, moved=moved)
 
 
-def _check_positions(pos_lu, r_h, nx: int) -> np.ndarray:
+_NO_LINKS = np.empty(0, dtype=np.int64)
+_NO_LINKS.setflags(write=False)
+
+
+def _positions(pos_lu, n: int) -> np.ndarray:
     pos = np.ascontiguousarray(pos_lu, dtype=np.float64).reshape(-1, 2)
-    if pos.shape[0] != r_h.shape[0]:
-        raise ValueError(f"pos_lu has {pos.shape[0]} rows but there are {r_h.shape[0]} radii")
-    if not np.all(np.isfinite(pos)):
+    if pos.shape[0] != n:
+        raise ValueError(f"pos_lu has {pos.shape[0]} rows but there are {n} radii")
+    if not np.isfinite(pos).all():
         raise ValueError("grain positions pos_lu must be finite")
+    return pos
+
+
+def _check_positions(pos_lu, r_h, nx: int) -> np.ndarray:
+    pos = _positions(pos_lu, r_h.shape[0])
     wide = np.flatnonzero(2.0 * r_h >= nx)
     if wide.size:
         raise ValueError(f"grain {wide[0]}: hydrodynamic diameter {2 * r_h[wide[0]]:.3g} lu is not "
@@ -388,14 +414,22 @@ def moved_grains(old: Mapping, pos_lu) -> np.ndarray:
     """(N,) int8: 1 for the grains whose node set may have changed since ``old`` listed it
     (displacement from ``old.ref_pos`` at least ``old.margin``, nearest image in x); all of them
     when the gap is too small for the links of the others to be kept (:data:`SKIP_GAP_LU`)."""
-    pos = np.asarray(pos_lu, dtype=np.float64).reshape(-1, 2)
     if old.gap_lu < SKIP_GAP_LU:
         return np.ones(old.n_grains, dtype=np.int8)
-    nx = old.shape[1]
-    dx = pos[:, 0] - old.ref_pos[:, 0]
-    dx -= nx * np.rint(dx / nx)
-    dy = pos[:, 1] - old.ref_pos[:, 1]
-    return (dx * dx + dy * dy >= old.margin * old.margin).astype(np.int8)
+    moved = np.empty(old.n_grains, dtype=np.int8)
+    _displaced(np.ascontiguousarray(pos_lu, dtype=np.float64).reshape(-1, 2), old.ref_pos,
+               old.margin, old.shape[1], moved)
+    return moved
+
+
+@njit(**KERNEL)
+def _displaced(pos, ref_pos, margin, nx, moved):
+    """moved[g] = 1 where |X_g - ref_g| >= margin_g (nearest image in x), else 0."""
+    for g in range(pos.shape[0]):
+        dx = pos[g, 0] - ref_pos[g, 0]
+        dx -= nx * np.rint(dx / nx)
+        dy = pos[g, 1] - ref_pos[g, 1]
+        moved[g] = 1 if dx * dx + dy * dy >= margin[g] * margin[g] else 0
 
 
 def remap(old: Mapping, pos_lu, moved: np.ndarray | None = None) -> Mapping:
@@ -406,7 +440,7 @@ def remap(old: Mapping, pos_lu, moved: np.ndarray | None = None) -> Mapping:
     node. ``old``'s solid lists remain valid, which is what the refill of uncovered nodes
     needs; ``old.owner`` does not.
     """
-    pos = _check_positions(pos_lu, old.r_h, old.shape[1])
+    pos = _positions(pos_lu, old.n_grains)  # (the widths were checked by map_grains)
     moved = moved_grains(old, pos) if moved is None else moved
     clear_solid(old.owner, old.solid_start, old.solid_y, old.solid_x, moved)
     return _build(old.owner, pos, old.r_h, old.gap_lu, old.links, old, moved)

@@ -42,9 +42,9 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numba import njit
 
-from simulator.coupling.exchange import (MovingGrains, hydrodynamic_forces, stream_with_grains,
-                                         with_grains)
+from simulator.coupling.exchange import MovingGrains, fill_solid, stream_with_grains, with_grains
 from simulator.coupling.light import added_mass_si, with_virtual_mass
 from simulator.coupling.refill import move_grains
 from simulator.dem import integrate
@@ -163,24 +163,38 @@ def build(fluid: solver.Fluid, fluid_state: solver.FluidState, units: LatticeUni
 
 
 # --------------------------------------------------------------------------- the step
+@njit(cache=True, error_model="numpy")
+def _hold(ext_force, ext_torque, force_lu, previous_lu, average, vel, vel_then, span_si,
+          grain_force, added, rho_si, dx3, dt2, dx):
+    """ext_force = F_SI(held) + grain force + m_a (U - U_then) / span, ext_torque = T_SI(held),
+    held = (F_n + F_(n-1))/2 or F_n; the SI conversions of :mod:`simulator.units` in their
+    order of operations (one compiled call instead of ten NumPy ones per step)."""
+    for g in range(ext_torque.shape[0]):
+        for k in range(3):
+            held = 0.5 * (force_lu[g, k] + previous_lu[g, k]) if average else force_lu[g, k]
+            f_si = held * rho_si * dx3 / dt2
+            if k < 2:
+                accel = (vel[g, k] - vel_then[g, k]) / span_si
+                ext_force[g, k] = f_si + grain_force[g, k] + added[g] * accel
+            else:
+                ext_torque[g] = f_si * dx
+
+
 def hold_forces(c: Coupling, s: CoupledState) -> None:
-    """Write ext_force/ext_torque (SI) for the next DEM sub-cycle (step 1 of the docstring)."""
-    p = s.dem.particles
-    if c.average:  # the force and the acceleration it answers, both over two lattice steps
-        held = 0.5 * (s.force_lu + s.previous_lu)
-        accel_si = (p.vel - s.vel_before_si) / (2.0 * c.units.dt_si)
-    else:
-        held = s.force_lu
-        accel_si = (p.vel - s.vel_start_si) / c.units.dt_si
-    p.ext_force[:] = (c.units.force_si(held[:, :2]) + c.grain_force_si
-                      + c.added_si[:, None] * accel_si)
-    p.ext_torque[:] = torque_si(c.units, held[:, 2])
+    """Write ext_force/ext_torque (SI) for the next DEM sub-cycle (step 1 of the docstring):
+    with ``average`` the force and the acceleration it answers, both over two lattice steps."""
+    p, u = s.dem.particles, c.units
+    vel_then, span = (s.vel_before_si, 2.0 * u.dt_si) if c.average else (s.vel_start_si, u.dt_si)
+    _hold(p.ext_force, p.ext_torque, s.force_lu, s.previous_lu, c.average, p.vel, vel_then, span,
+          c.grain_force_si, c.added_si, u.rho_si, u.dx_si ** 3, u.dt_si ** 2, u.dx_si)
 
 
 def exchange(grains: MovingGrains, impulse: np.ndarray, angular: np.ndarray) -> np.ndarray:
     """(N, 3) force and torque the fluid gave each grain this step: links + cover/uncover."""
-    force, torque = hydrodynamic_forces(grains)
-    return np.column_stack([force + impulse, torque + angular])
+    out = np.empty((impulse.shape[0], 3))
+    np.add(grains.force_lu, impulse, out=out[:, :2])
+    np.add(grains.torque_lu, angular, out=out[:, 2])
+    return out
 
 
 def step(c: Coupling, s: CoupledState) -> CoupledState:
@@ -201,27 +215,38 @@ def step(c: Coupling, s: CoupledState) -> CoupledState:
 
 
 # --------------------------------------------------------------------------- running, checks
+@njit(cache=True, error_model="numpy")
+def _first_fast(vel_si, dt, dx, limit):
+    """(index, |U| dt/dx / c_s) of the first grain not below ``limit`` (NaN included), or -1."""
+    for g in range(vel_si.shape[0]):
+        speed = math.hypot(vel_si[g, 0] * dt / dx, vel_si[g, 1] * dt / dx) / math.sqrt(CS2)
+        if not speed <= limit:
+            return g, speed
+    return -1, 0.0
+
+
 def check_grains(c: Coupling, s: CoupledState, mach_max: float = 0.3) -> None:
     """The grains' speed against the fluid's Mach guard (cheap: run it every step).
 
     Every step, because a diverging grain must be stopped before the DEM bins a non-finite
     position into its cell list."""
-    _, vel, _ = lattice_view(c.units, s.dem.particles)
-    speed = np.hypot(vel[:, 0], vel[:, 1]) / math.sqrt(CS2)
-    bad = np.flatnonzero(~(speed <= mach_max))
-    if bad.size:
-        g = bad[0]
+    g, speed = _first_fast(s.dem.particles.vel, c.units.dt_si, c.units.dx_si, mach_max)
+    if g >= 0:
         remedy = ("average the force over two lattice steps (average=True): it removes the "
                   "period-2 exchange between light grains and the lattice"
                   if not c.average else "lower the Mach number (smaller time step)")
         raise GrainInstabilityError(
-            f"grain {g} unstable at lattice step {s.step}: speed {speed[g]:.4g} c_s exceeds the "
+            f"grain {g} unstable at lattice step {s.step}: speed {speed:.4g} c_s exceeds the "
             f"guard {mach_max} c_s (M = {c.mass_si[g]:.3g} kg/m); {remedy}")
 
 
 def check(c: Coupling, s: CoupledState, rho_dev_max: float = 0.1, mach_max: float = 0.3) -> None:
-    """Run-time guards: the grains (:func:`check_grains`), then the fluid monitor."""
+    """Run-time guards: the grains (:func:`check_grains`), then the fluid monitor, after the
+    solid nodes of the fused step were given their equilibrium (the monitor scans every node;
+    :func:`advance` ends with this, so its state is tidy for diagnostics too)."""
     check_grains(c, s, mach_max)
+    if c.fused:
+        fill_solid(s.fluid, s.grains)
     monitor.check(s.fluid.f, s.fluid.nx, s.step, rho_dev_max, mach_max)
 
 
