@@ -72,9 +72,9 @@ class Numerics:
     n_grains: int = described(400, "number of free grains")
     length_x_d: float = described(20.0, "periodic cell length along the flow, in mean diameters")
     d_over_dx: float = described(8.0, "resolution: mean diameter over lattice spacing")
-    gap_d: float = described(0.125, "contact radius minus hydrodynamic radius, over the mean "
+    gap_d: float = described(1 / 6, "contact radius minus hydrodynamic radius, over the mean "
                              "diameter (keeps fluid between touching grains; fixed in d so that "
-                             "the pore geometry does not change with d_over_dx; 1 node at 8)")
+                             "the pore geometry does not change with d_over_dx; 1 node at 6)")
     fluid_height_ratio: float = described(1.25, "height of the fluid domain over the height of the "
                                    "granular column after compaction")
     stiffness_ratio: float = described(1000.0, "kappa = kn / sigma_s")
@@ -124,7 +124,9 @@ class Numerics:
         hydrodynamic radius r - 1 grows towards r as d/dx is refined, so the pores, the
         permeability and the lubrication between grains change with the resolution (measured:
         at d/dx = 16 with a one-node gap the fluid density guard trips in the squeezed gaps
-        near the walls, ~7000 steps into a viscous case that runs with gap_d = 1/6)."""
+        near the walls, ~7000 steps into a viscous case that runs with gap_d = 1/6). The
+        default 1/6 is one node at d/dx = 6, the coarsest level of the convergence study: with
+        1/8 (0.75 node there) a water case blew up (a grain at 0.7 c_s after 15 000 steps)."""
         return self.gap_d * self.d_over_dx
 
     @property

@@ -21,6 +21,7 @@ BENCHMARKS = {
 
 
 def _outcomes():
+    from simulator.coupling.step import GrainInstabilityError
     from simulator.lbm.monitor import InstabilityError
     from simulator.runner import CheckpointError
     from simulator.scenes.config import ConfigError
@@ -28,7 +29,7 @@ def _outcomes():
 
     # Refused: nothing ran, the input must change. Failed: the run started and was stopped by a
     # monitor. Anything else is a bug and propagates with its traceback.
-    return (ConfigError, StabilityError, CheckpointError), (InstabilityError,)
+    return (ConfigError, StabilityError, CheckpointError), (InstabilityError, GrainInstabilityError)
 
 
 REFUSED, FAILED = _outcomes()

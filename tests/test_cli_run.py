@@ -1,4 +1,5 @@
 """`python -m simulator run`: refusals exit with code 2, name the problem, and write nothing."""
+import json
 import subprocess
 import sys
 
@@ -37,3 +38,18 @@ def test_resume_of_a_scene_without_checkpoints_is_refused(tmp_path):
 def test_missing_scene_file_is_refused_cleanly(tmp_path):
     proc = run(str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "o"))
     assert proc.returncode == 2 and "no such scene file" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_a_run_stopped_by_the_grain_guard_is_a_failed_case_not_a_crash(tmp_path, monkeypatch):
+    # seen in the convergence study: a grain outran the Mach guard; the job must record it
+    from simulator import cli
+    from simulator.coupling.step import GrainInstabilityError
+
+    def unstable(*args, **kwargs):
+        raise GrainInstabilityError("grain 114 unstable at lattice step 15427")
+
+    monkeypatch.setattr(cli, "run_scene", unstable)
+    record = cli.simulate_job(tmp_path / "case.yaml", tmp_path / "out", tmp_path / "status.json",
+                              tmp_path / "log.txt")
+    assert record["status"] == "failed" and "grain 114" in record["message"]
+    assert json.loads((tmp_path / "status.json").read_text())["status"] == "failed"
