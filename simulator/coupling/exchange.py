@@ -47,7 +47,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-import numba
 import numpy as np
 from numba import njit, prange
 
@@ -166,8 +165,8 @@ def bounce_back_owned(f, nx, owner, pos, vel, omega, rho0, gi, share, force, tor
     Writes those slots and f_0 of ``f``, and per grain ``force`` (N, 2), ``torque`` (N,),
     ``mass`` (N,): the momentum, torque and mass its links exchange during the stream that
     follows, the sums of :func:`bounce_back_links` (in another order: equal to round-off). The
-    rows are cut into ``blocks`` blocks (one per thread), each with its own sums, added in block
-    order: no race, and the result does not depend on the scheduling.
+    rows are cut into ``blocks`` blocks, run in parallel, each with its own sums, added in block
+    order: no race, and the result depends neither on the scheduling nor on the thread count.
     """
     ny = f.shape[1] - 2
     n_grains = torque.shape[0]
@@ -311,6 +310,11 @@ class MovingGrains:
                           self.force_lu, self.torque_lu, self.mass_lu)
 
 
+#: row blocks of :func:`bounce_back_owned`: its threads at most, fixed so that the forces do not
+#: depend on the thread count (asking Numba for it cost 6 us per step, ~3 % of a small cell's)
+SCAN_BLOCKS = 4
+
+
 def stream_with_grains(fluid: "solver.Fluid", state: "solver.FluidState",
                        grains: MovingGrains) -> "solver.FluidState":
     """One fluid step with the grains found from the owner map: the halo fillers of ``fluid``
@@ -324,7 +328,7 @@ def stream_with_grains(fluid: "solver.Fluid", state: "solver.FluidState",
     owner = grains.mapping.owner
     bounce_back_owned(state.f, state.nx, owner, grains.pos_lu, grains.vel_lu, grains.omega_lu,
                       grains.rho_solid, float(grains.galilean_invariant), grains.share_lu,
-                      grains.force_lu, grains.torque_lu, grains.mass_lu, numba.get_num_threads())
+                      grains.force_lu, grains.torque_lu, grains.mass_lu, SCAN_BLOCKS)
     r = fluid.relaxation
     stream_collide(state.f, state.f_next, state.nx, r.s_e, r.s_eps, r.s_q, r.s_nu,
                    fluid.force_lu[0], fluid.force_lu[1], owner)

@@ -189,12 +189,19 @@ def hold_forces(c: Coupling, s: CoupledState) -> None:
           c.grain_force_si, c.added_si, u.rho_si, u.dx_si ** 3, u.dt_si ** 2, u.dx_si)
 
 
+@njit(cache=True, error_model="numpy")
+def _sum_exchange(force, torque, impulse, angular):
+    out = np.empty((torque.shape[0], 3))
+    for g in range(torque.shape[0]):
+        out[g, 0] = force[g, 0] + impulse[g, 0]
+        out[g, 1] = force[g, 1] + impulse[g, 1]
+        out[g, 2] = torque[g] + angular[g]
+    return out
+
+
 def exchange(grains: MovingGrains, impulse: np.ndarray, angular: np.ndarray) -> np.ndarray:
     """(N, 3) force and torque the fluid gave each grain this step: links + cover/uncover."""
-    out = np.empty((impulse.shape[0], 3))
-    np.add(grains.force_lu, impulse, out=out[:, :2])
-    np.add(grains.torque_lu, angular, out=out[:, 2])
-    return out
+    return _sum_exchange(grains.force_lu, grains.torque_lu, impulse, angular)
 
 
 def step(c: Coupling, s: CoupledState) -> CoupledState:
