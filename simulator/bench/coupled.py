@@ -13,6 +13,8 @@ Reports medians over ``--reps`` repetitions (after a warm-up that compiles) of
   refill and exchange included;
 - ``fluid_mlups``: the same lattice and boundaries with no grains (pure MRT step);
 - ``ratio`` = coupled / fluid (target >= 0.67: coupling + DEM cost <= 50 % on top),
+- ``path``: ``fused`` (the coupled step's default) or ``link`` (``--path link``, the link-list
+  reference of :mod:`simulator.coupling.exchange`),
 
 measured interleaved in the same run so that machine noise hits both alike.
 """
@@ -42,6 +44,9 @@ def add_arguments(p):
     p.add_argument("--threads", type=int, default=1, help="Numba threads")
     p.add_argument("--reps", type=int, default=5, help="timed repetitions of each (>= 5)")
     p.add_argument("--steps", type=int, default=20, help="coupled steps per repetition")
+    p.add_argument("--path", choices=("fused", "link"), default="fused",
+                   help="grain boundary: found from the owner map in the fused step (default) "
+                        "or the link-list reference (same results to round-off)")
 
 
 def packing(nx: int, ny: int, phi: float, r_lu: float, rng):
@@ -57,7 +62,7 @@ def packing(nx: int, ny: int, phi: float, r_lu: float, rng):
     return np.array(pos) + 0.05 * rng.standard_normal((len(pos), 2))
 
 
-def build(nx: int, ny: int, phi: float):
+def build(nx: int, ny: int, phi: float, fused: bool = True):
     lat = units.fluid_lattice(d_si=D_SI, d_over_dx=D_OVER_DX, nu_si=NU, rho_si=RHO_F,
                               u_max_si=U_MAX)
     u = lat.units
@@ -68,7 +73,7 @@ def build(nx: int, ny: int, phi: float):
     p = make_particles(pos * u.dx_si, np.full(len(pos), r_lu * u.dx_si), RHO_S, vel=vel)
     law = ct.law_table(ct.PairLaw(KN, 0.5, 0.4))
     fluid = Fluid(Relaxation.mrt(lat.tau), make_boundaries("walls"))
-    c, s = coupled.build(fluid, FluidState.uniform(ny, nx), u, p, law)
+    c, s = coupled.build(fluid, FluidState.uniform(ny, nx), u, p, law, fused=fused)
     return lat, fluid, c, s, pos
 
 
@@ -80,7 +85,7 @@ def _rate(fn, nodes, steps):
 
 def run(args) -> dict:
     prepare(args.reps, args.threads)
-    lat, fluid, c, s, pos = build(args.nx, args.ny, args.phi)
+    lat, fluid, c, s, pos = build(args.nx, args.ny, args.phi, args.path == "fused")
     fstate = [FluidState.uniform(args.ny, args.nx)]
     cstate = [s]
 
@@ -106,6 +111,7 @@ def run(args) -> dict:
     return {"benchmark": "coupled", "nx": args.nx, "ny": args.ny, "grains": int(len(pos)),
             "phi_layer": float(args.phi), "phi_box": float(area / nodes), "d_over_dx": D_OVER_DX,
             "tau": lat.tau, "n_sub": c.n_sub, "threads": args.threads, "reps": args.reps,
+            "path": args.path,
             "coupled_mlups": cm, "fluid_mlups": fm, "ratio": cm / fm,
             "coupled_mlups_all": c_rates, "fluid_mlups_all": f_rates,
             "contacts_seen": bool(np.abs(cstate[0].dem.particles.force).max() > 0)}

@@ -88,8 +88,8 @@ class Coupling:
     true masses [kg m-1]; added_si (N,): virtual mass m_a [kg m-1] (0: remedy off);
     grain_force_si (N, 2): constant non-hydrodynamic force on the grains [N m-1] (e.g. reduced
     weight); average: hold (F_n + F_(n-1))/2 instead of F_n; fused: the bounce-back inside the
-    stream-collide kernel (False: over the link list as a halo filler, same results to
-    round-off, ~4x slower at Phi = 0.8, kept as the reference, benchmarks/coupled.md).
+    stream-collide step (False: over the link list as a halo filler, same results to
+    round-off, ~2x slower at Phi = 0.8, kept as the reference, benchmarks/coupled.md).
     """
 
     fluid: solver.Fluid
