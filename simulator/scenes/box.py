@@ -262,7 +262,7 @@ def build(cfg: Config) -> Built:
 #: campaign's packing (Phi = 0.8, d/dx = 8: ~20 MLUPS, benchmarks/coupled.md; dilute boxes are
 #: faster, so this over-estimates them) and the DEM (benchmarks/dem.md, ~3e7 grain-steps/s)
 FLUID_MLUPS = 240.0
-COUPLED_MLUPS = 20.0
+COUPLED_MLUPS = 40.0
 PARTICLE_STEPS_PER_S = 3e7
 #: fixed cost of one coupled step (Python and kernel calls; measured ~6e-5 s for one disk on 32^2)
 COUPLED_STEP_S = 6e-5
