@@ -128,11 +128,11 @@ def bounce_back_links(f, nx, pos, vel, omega, link_start, link_y, link_x, link_d
 
 # --------------------------------------------------------------------------- the fused step
 @njit(inline="always", error_model="numpy")
-def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, acc):
+def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi):
     """The link (x, j) of fluid node (y, x) into the node x + e_j of grain g, j = opp(q): write
     f_q := f*_j(x) - 6 w_j rho_0 e_j . u_b into the slot of x + e_j that x pulls along q (raw,
-    unwrapped: a halo column at the x edge), add its dP, torque and mass to ``acc[g]`` =
-    (F_x, F_y, T, mass), exactly as :func:`bounce_back_links` does per link; return nothing."""
+    unwrapped: a halo column at the x edge); return its (dP_x, dP_y, torque, mass), exactly as
+    :func:`bounce_back_links` computes them per link."""
     rx = nearest_image(x - 0.5 + 0.5 * ex_j - pos[g, 0], nx)
     ry = y - 0.5 + 0.5 * ey_j - pos[g, 1]
     ubx = vel[g, 0] - omega[g] * ry
@@ -142,10 +142,24 @@ def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, ac
     f[q, y + ey_j, x + ex_j] = fo
     dpx = ex_j * (fj + fo) + gi * ubx * (fo - fj)
     dpy = ey_j * (fj + fo) + gi * uby * (fo - fj)
-    acc[g, 0] += dpx
-    acc[g, 1] += dpy
-    acc[g, 2] += rx * dpy - ry * dpx
-    acc[g, 3] += fo - fj
+    return dpx, dpy, rx * dpy - ry * dpx, fo - fj
+
+
+@njit(inline="always", error_model="numpy")
+def _gather(acc, run, g, link):
+    """Add a link's (dP_x, dP_y, T, mass) to the running sums ``run`` = (grain, 4 sums), handing
+    them to ``acc`` when the grain changes: consecutive links mostly share their grain, and
+    adding each one to ``acc[g]`` in memory chained every link on the last one's store."""
+    cur, sx, sy, st, sm = run
+    dpx, dpy, dt, dm = link
+    if g != cur:
+        if cur >= 0:
+            acc[cur, 0] += sx
+            acc[cur, 1] += sy
+            acc[cur, 2] += st
+            acc[cur, 3] += sm
+        return g, dpx, dpy, dt, dm
+    return cur, sx + dpx, sy + dpy, st + dt, sm + dm
 
 
 @njit(parallel=True, **KERNEL)
@@ -174,6 +188,7 @@ def bounce_back_owned(f, nx, owner, pos, vel, omega, rho0, gi, share, force, tor
     partial = np.zeros((blocks, n_grains, 4))
     for blk in prange(blocks):
         acc = partial[blk]
+        run = (-1, 0.0, 0.0, 0.0, 0.0)
         for y in range(1 + blk * ny // blocks, 1 + (blk + 1) * ny // blocks):
             om = owner[y - 1]
             oc = owner[y]
@@ -195,30 +210,39 @@ def bounce_back_owned(f, nx, owner, pos, vel, omega, rho0, gi, share, force, tor
                     continue
                 s0 = 0.0
                 if o1 >= 0:
-                    _bounce(f, y, x, 1, 5, -1, 0, 1 / 9, o1, nx, pos, vel, omega, rho0, gi, acc)
+                    link = _bounce(f, y, x, 1, 5, -1, 0, 1 / 9, o1, nx, pos, vel, omega, rho0, gi)
+                    run = _gather(acc, run, o1, link)
                     s0 += share[o1]
                 if o2 >= 0:
-                    _bounce(f, y, x, 2, 6, -1, -1, 1 / 36, o2, nx, pos, vel, omega, rho0, gi, acc)
+                    link = _bounce(f, y, x, 2, 6, -1, -1, 1 / 36, o2, nx, pos, vel, omega, rho0, gi)
+                    run = _gather(acc, run, o2, link)
                     s0 += share[o2]
                 if o3 >= 0:
-                    _bounce(f, y, x, 3, 7, 0, -1, 1 / 9, o3, nx, pos, vel, omega, rho0, gi, acc)
+                    link = _bounce(f, y, x, 3, 7, 0, -1, 1 / 9, o3, nx, pos, vel, omega, rho0, gi)
+                    run = _gather(acc, run, o3, link)
                     s0 += share[o3]
                 if o4 >= 0:
-                    _bounce(f, y, x, 4, 8, 1, -1, 1 / 36, o4, nx, pos, vel, omega, rho0, gi, acc)
+                    link = _bounce(f, y, x, 4, 8, 1, -1, 1 / 36, o4, nx, pos, vel, omega, rho0, gi)
+                    run = _gather(acc, run, o4, link)
                     s0 += share[o4]
                 if o5 >= 0:
-                    _bounce(f, y, x, 5, 1, 1, 0, 1 / 9, o5, nx, pos, vel, omega, rho0, gi, acc)
+                    link = _bounce(f, y, x, 5, 1, 1, 0, 1 / 9, o5, nx, pos, vel, omega, rho0, gi)
+                    run = _gather(acc, run, o5, link)
                     s0 += share[o5]
                 if o6 >= 0:
-                    _bounce(f, y, x, 6, 2, 1, 1, 1 / 36, o6, nx, pos, vel, omega, rho0, gi, acc)
+                    link = _bounce(f, y, x, 6, 2, 1, 1, 1 / 36, o6, nx, pos, vel, omega, rho0, gi)
+                    run = _gather(acc, run, o6, link)
                     s0 += share[o6]
                 if o7 >= 0:
-                    _bounce(f, y, x, 7, 3, 0, 1, 1 / 9, o7, nx, pos, vel, omega, rho0, gi, acc)
+                    link = _bounce(f, y, x, 7, 3, 0, 1, 1 / 9, o7, nx, pos, vel, omega, rho0, gi)
+                    run = _gather(acc, run, o7, link)
                     s0 += share[o7]
                 if o8 >= 0:
-                    _bounce(f, y, x, 8, 4, -1, 1, 1 / 36, o8, nx, pos, vel, omega, rho0, gi, acc)
+                    link = _bounce(f, y, x, 8, 4, -1, 1, 1 / 36, o8, nx, pos, vel, omega, rho0, gi)
+                    run = _gather(acc, run, o8, link)
                     s0 += share[o8]
                 f[0, y, x] += s0
+        run = _gather(acc, run, -1, (0.0, 0.0, 0.0, 0.0))  # hand over the last grain's sums
     for g in range(n_grains):
         fx_sum = 0.0
         fy_sum = 0.0
