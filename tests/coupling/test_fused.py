@@ -1,8 +1,11 @@
 """The fused step (bounce-back inside the stream-collide kernel) against the link-list path."""
+import dataclasses
+
 import numpy as np
 import pytest
 
 from simulator.coupling import step as cs
+from simulator.lbm.boundaries import make_boundaries
 
 from ._scenes import box
 
@@ -14,12 +17,15 @@ VEL = [[-0.04, 0.01], [0.03, 0.0], [-0.02, 0.015], [0.045, -0.01], [0.0, -0.02]]
 OMEGA = [0.004, -0.003, 0.002, 0.0, -0.004]
 
 
-def pair(**options):
-    """The same walled box built for both paths, grains spinning (omega in lattice units)."""
+def pair(walls=(0.0, 0.0), **options):
+    """The same walled box built for both paths, grains spinning (omega in lattice units),
+    walls moving along x at ``walls`` (bottom, top; lattice units)."""
     runs = []
     for fused in (False, True):
         c, s = box(POS, RADIUS, 2.0, ny=40, nx=48, vel_lu=VEL, y="walls", tau=0.6,
                    fused=fused, **options)
+        c = dataclasses.replace(c, fluid=dataclasses.replace(
+            c.fluid, boundaries=make_boundaries("walls", *walls)))
         s.dem.particles.omega[:] = np.array(OMEGA) / c.units.dt_si
         runs.append((c, s))
     return runs
@@ -30,13 +36,14 @@ def fluid_nodes(s):
     return fi[:, s.grains.mapping.fluid_mask()]
 
 
-@pytest.mark.parametrize("average", [True, False])
-def test_fused_step_gives_the_link_path_fluid_forces_and_torques_to_round_off(average):
-    """100 steps with grains crossing the x edge, touching and rotating: the owner map, the fluid
-    on every fluid node, the exchanged force and torque and the grain positions of the fused
-    step equal those of the link-list path to round-off (<= 1e-12 of their scale; the sums run
-    in another order)."""
-    (c0, s0), (c1, s1) = pair(average=average)
+@pytest.mark.parametrize("average,walls", [(True, (0.0, 0.0)), (False, (0.0, 0.0)),
+                                           (True, (0.02, -0.03))])
+def test_fused_step_gives_the_link_path_fluid_forces_and_torques_to_round_off(average, walls):
+    """100 steps with grains crossing the x edge, touching and rotating (walls at rest or
+    sliding, as in the shear cell): the owner map, the fluid on every fluid node, the exchanged
+    force and torque and the grain positions of the fused step equal those of the link-list
+    path to round-off (<= 1e-12 of their scale; the sums run in another order)."""
+    (c0, s0), (c1, s1) = pair(walls, average=average)
     assert not s1.grains.mapping.links and s0.grains.mapping.links
     crossed = set()
     contacts = 0.0
