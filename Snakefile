@@ -11,6 +11,7 @@ include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/convergence.smk"
+include: "workflow/rules/stability.smk"
 
 
 report: "workflow/report/workflow.rst"

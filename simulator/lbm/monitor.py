@@ -61,3 +61,37 @@ def check(f, nx: int, step: int, rho_dev_max: float, mach_max: float) -> None:
     if kind != OK:
         bound = {NAN: float("nan"), DENSITY: rho_dev_max, MACH: mach_max}[kind]
         raise InstabilityError(step, y, x, _QUANTITY[kind], value, bound)
+
+
+@njit(cache=True, error_model="numpy")
+def fluid_extremes(f, nx, owner):
+    """(mass, nodes, max |rho - 1|, max Mach) over the interior fluid nodes (``owner < 0``).
+
+    mass = sum_nodes rho, in lattice units (a node at rho_f holds 1). For the run records of
+    :mod:`simulator.scenes.shear_cell` (sampled, one pass, no allocation); ``owner`` is the
+    haloed solid map of :class:`simulator.coupling.mapping.Mapping`."""
+    ny = f.shape[1] - 2
+    cs = math.sqrt(CS2)
+    mass = 0.0
+    nodes = 0
+    dev_max = 0.0
+    mach_max = 0.0
+    for y in range(1, ny + 1):
+        for x in range(1, nx + 1):
+            if owner[y, x] >= 0:
+                continue
+            rho = 0.0
+            for q in range(9):
+                rho += f[q, y, x]
+            jx = f[1, y, x] + f[2, y, x] - f[4, y, x] - f[5, y, x] - f[6, y, x] + f[8, y, x]
+            jy = f[2, y, x] + f[3, y, x] + f[4, y, x] - f[6, y, x] - f[7, y, x] - f[8, y, x]
+            mass += rho
+            nodes += 1
+            # not max(): a NaN must win, so that a record never hides one
+            dev = abs(rho - 1.0)
+            if not dev <= dev_max:
+                dev_max = dev
+            mach = math.sqrt(jx * jx + jy * jy) / rho / cs
+            if not mach <= mach_max:
+                mach_max = mach
+    return mass, nodes, dev_max, mach_max

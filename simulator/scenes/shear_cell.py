@@ -57,7 +57,7 @@ from simulator.dem import walls as wl
 from simulator.dem.particles import BOTTOM
 from simulator.dem.prepare import compact, shear_cell
 from simulator.diagnostics import packing, profile, steady
-from simulator.lbm import fields
+from simulator.lbm import fields, monitor
 from simulator.lbm.boundaries import make_boundaries
 from simulator.lbm.collision import Relaxation
 from simulator.lbm.solver import Fluid, FluidState
@@ -71,6 +71,16 @@ FLUID_QUANTITIES = {
     "wall_height": ("m", "height of the top wall"),
 }
 QUANTITIES = {**dry_shear.QUANTITIES, **FLUID_QUANTITIES}
+#: name -> (units, long_name) of the stability records taken with every sample (timeseries.nc;
+#: their extremes go to run.json, see :func:`monitor_record`)
+MONITOR = {
+    "fluid_mass": ("1", "fluid mass, sum of rho over the fluid nodes (lattice units)"),
+    "fluid_nodes": ("1", "number of fluid nodes (changes as grains cover and uncover nodes)"),
+    "rho_dev_max": ("1", "largest |rho/rho_f - 1| over the fluid nodes"),
+    "mach_fluid_max": ("1", "largest fluid Mach number |u|/c_s"),
+    "mach_grain_max": ("1", "largest free-grain Mach number |U|/c_s"),
+    "overlap_max_d": ("1", "largest contact overlap over the mean diameter"),
+}
 
 
 def load(mapping: dict) -> Case:
@@ -128,9 +138,25 @@ def lattice_width(case: Case) -> int:
     return max(int(round(case.numerics.length_x_d * case.numerics.d_over_dx)), 4)
 
 
+#: Fastest solid planned for, over the wall layers' speed gamma_dot h/2. The free grains move
+#: faster than the walls (velocity fluctuations, the top wall's vertical motion): measured in
+#: the stability study (simulator/studies/stability.py, 12 small cells, 1.5 strains), the
+#: fastest free grain reached 1.5 ... 2.4 times the wall speed (median 1.7), also in the
+#: viscous cases. Planned at 1x, the case eta_f = 10 eta_w at 1.1 s-1 (tau 0.61) ran with
+#: grains at Ma 0.12 and fluid at Ma 0.13 (above SOLID_MACH_MAX and MACH_MAX) and density
+#: excursions of 0.089 (the guard stops at 0.1); planned at 2x, Ma 0.052 / 0.066 and 0.047.
+#: Cost: only cases bound by the solid Mach take more steps (default campaign: +24 % lattice
+#: updates, 2 more of 73 cases refused at d/dx = 8).
+SOLID_SPEED_MARGIN = 2.0
+
+
 def plan_lattice(case: Case, column_height_si: float) -> tuple[units.FluidLattice, int, int, float]:
     """(fluid lattice, ny, nx, fluid height) for a column of the given height; refuses a case
-    outside the stability window (StabilityError names the bound and the fix)."""
+    outside the stability window (StabilityError names the bound and the fix).
+
+    Fastest fluid: the top of the domain, gamma_dot (H - h/2); fastest solid:
+    :data:`SOLID_SPEED_MARGIN` times the wall layers' gamma_dot h/2 (the free grains outrun
+    the walls)."""
     ph, nm = case.physical, case.numerics
     dx = ph.d_mean / nm.d_over_dx
     nx = lattice_width(case)
@@ -139,7 +165,8 @@ def plan_lattice(case: Case, column_height_si: float) -> tuple[units.FluidLattic
     y_ref = 0.5 * column_height_si
     lat = units.fluid_lattice(d_si=ph.d_mean, d_over_dx=nm.d_over_dx, nu_si=ph.nu_f,
                               rho_si=ph.rho_f, u_max_si=ph.gamma_dot * (height - y_ref),
-                              gamma_dot_si=ph.gamma_dot, u_solid_max_si=ph.gamma_dot * y_ref,
+                              gamma_dot_si=ph.gamma_dot,
+                              u_solid_max_si=SOLID_SPEED_MARGIN * ph.gamma_dot * y_ref,
                               window=nm.window)
     return lat, ny, nx, height
 
@@ -247,6 +274,60 @@ def sample(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState) -> dict:
     return row
 
 
+def health(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState) -> dict:
+    """The stability records of one snapshot (:data:`MONITOR`): one pass over the lattice and
+    one over the contacts, taken with each sample (every ``sample_strain``), never per step.
+    Extremes between two samples are not seen; the guards of :func:`coupled.advance` still
+    check every step (grains) and every 50 steps (fluid)."""
+    mass, nodes, dev, mach = monitor.fluid_extremes(s.fluid.f, s.fluid.nx, s.grains.mapping.owner)
+    p = s.dem.particles
+    free = p.free
+    _, vel, _ = coupled.lattice_view(c.units, p)
+    speed = np.hypot(vel[free, 0], vel[free, 1]) / units.CS_LU
+    contacts = ct.contact_list(p, s.dem.neighbours, s.dem.law, s.dem.length_x)
+    overlap = contacts.overlap.max() if contacts.n else 0.0
+    if int(s.dem.wall.params[3]) == wl.PLANE:  # the flat wall's contacts are not pairs
+        overlap = max(overlap, float(np.max(p.pos[free, 1] + p.radius[free] - s.dem.wall.y,
+                                            initial=0.0)))
+    return dict(fluid_mass=mass, fluid_nodes=float(nodes), rho_dev_max=dev, mach_fluid_max=mach,
+                mach_grain_max=float(speed.max()) if speed.size else 0.0,
+                overlap_max_d=float(overlap) / cell.case.physical.d_mean)
+
+
+def planned_solid_mach(cell: Cell) -> float:
+    """Mach number of the fastest planned solid, the glued wall layers at gamma_dot h/2
+    (what :func:`plan_lattice` holds to :data:`simulator.units.SOLID_MACH_MAX`)."""
+    u = cell.case.physical.gamma_dot * cell.drive.y_ref_si
+    return cell.lattice.units.velocity_lu(u) / units.CS_LU
+
+
+def monitor_record(cell: Cell, start: dict, rows, shear_wall_s: float) -> dict:
+    """Extremes of the stability records over the samples taken (run.json ``monitor``).
+
+    Mass. The coupling conserves the fluid mass up to the lattice's fluctuating count of fluid
+    nodes, M(t) = M(0) + rho_f (N(t) - N(0)) (:mod:`simulator.coupling.refill`): a grain that
+    covers a node takes rho_f with it. The drift that count does not explain is what a leak
+    or a density runaway would show, so mass_drift = [(M - N)_end - (M - N)_0] / M_0 and
+    mass_drift_max = max over the samples of |(M - N) - (M - N)_0| / M_0, with M_0, N_0 of the
+    built state (before the first step). time_per_strain = shearing wall time (build and
+    compaction excluded) over the strain sheared."""
+    m0 = start["fluid_mass"]
+    excess = np.array([start["fluid_mass"] - start["fluid_nodes"]]
+                      + [r["fluid_mass"] - r["fluid_nodes"] for r in rows])
+    drift = (excess - excess[0]) / m0
+    strain = rows[-1]["strain"] if rows else 0.0
+
+    def top(name):  # NaN-propagating maximum: a NaN record must show
+        values = np.array([start[name]] + [r[name] for r in rows])
+        return float(np.nan if np.isnan(values).any() else values.max())
+
+    return dict(mass_drift=float(drift[-1]), mass_drift_max=float(np.abs(drift).max()),
+                **{name: top(name) for name in MONITOR if name not in ("fluid_mass", "fluid_nodes")},
+                mach_solid_planned=planned_solid_mach(cell), mach_fluid_planned=cell.lattice.mach,
+                tau=cell.lattice.tau, strain=float(strain), samples=len(rows),
+                time_per_strain=shear_wall_s / strain if strain > 0 else float("nan"))
+
+
 @dataclass(frozen=True)
 class Progressing:
     """What a checkpoint holds: the coupled model (its walls follow the ramp), the state and
@@ -274,15 +355,20 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=print) -
     dt = cell.lattice.units.dt_si
     strain_per_step = case.physical.gamma_dot * dt
 
+    start = health(cell, cell.coupling, cell.state)
+    latest = {"rows": ()}  # the samples so far, for the failure record
+
     def advance(p: Progressing, n_chunks: int) -> Progressing:
         c, s, rows = p.coupling, p.state, list(p.rows)
         for _ in range(n_chunks):
             c = cell.drive.apply(c, s, s.step * strain_per_step)
             s = coupled.advance(c, s, cell.steps_per_sample)
             row = sample(cell, c, s)
+            row.update(health(cell, c, s))
             row["strain"] = s.step * strain_per_step
             row["time"] = s.step * dt
             rows.append(row)
+            latest["rows"] = tuple(rows)
         return Progressing(c, s, tuple(rows))
 
     ny, nx = cell.shape
@@ -290,12 +376,19 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=print) -
                           unit_per_step=cell.steps_per_sample * strain_per_step,
                           nodes=nx * ny * cell.steps_per_sample)
     t_run = time.perf_counter()
-    done = runner.run_steps(Progressing(cell.coupling, cell.state, ()), advance, cell.n_samples,
-                            chunk=1, checkpoint_path=out_dir / "checkpoint.pkl",
-                            checkpoint_every_s=float(os.environ.get("SIMULATOR_CHECKPOINT_EVERY_S",
-                                                                    CHECKPOINT_EVERY_S)),
-                            fingerprint=fingerprint, resume=resume,
-                            progress=bar)
+    try:
+        done = runner.run_steps(Progressing(cell.coupling, cell.state, ()), advance,
+                                cell.n_samples, chunk=1, checkpoint_path=out_dir / "checkpoint.pkl",
+                                checkpoint_every_s=float(os.environ.get(
+                                    "SIMULATOR_CHECKPOINT_EVERY_S", CHECKPOINT_EVERY_S)),
+                                fingerprint=fingerprint, resume=resume, progress=bar)
+    except (monitor.InstabilityError, coupled.GrainInstabilityError) as err:
+        # Stopped by a guard: keep what the monitor saw up to the last sample (failure.json),
+        # so that a stopped run is a record, never a silent hole; then let the caller decide.
+        rec = monitor_record(cell, start, latest["rows"], time.perf_counter() - t_run)
+        io.write_json(dict(case=case.key, case_hash=h, error=type(err).__name__,
+                           message=str(err), monitor=rec), out_dir / "failure.json")
+        raise
     shear_wall = time.perf_counter() - t_run
     ts = {k: np.array([r[k] for r in done.rows]) for k in done.rows[0]}
     lbm_steps = done.state.step
@@ -317,6 +410,8 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=print) -
                                                 "slice centre over the control-volume height"))
     t_ds["profile_u"] = io.variable(("time", "slice"), ts["profile_u"], "m s-1",
                                     "mean x-velocity of the free grains per slice")
+    for name, (u, long_name) in MONITOR.items():
+        t_ds[name] = io.variable(("time",), ts[name], u, long_name)
     io.write_netcdf(t_ds, out_dir / "timeseries.nc", h)
     io.write_netcdf(steady_ds, out_dir / "steady.nc", h)
     lat = cell.lattice
@@ -324,7 +419,8 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=print) -
                   case_file=case.to_mapping(), lattice=dict(nx=nx, ny=ny, tau=lat.tau, mach=lat.mach,
                                                              dx_si=lat.units.dx_si, dt_si=dt),
                   margins=lat.margins, n_sub=cell.coupling.n_sub, lbm_steps=lbm_steps,
-                  wall_time=costs["wall_time"][0], mlups=costs["mlups"][0], summary=summary)
+                  wall_time=costs["wall_time"][0], mlups=costs["mlups"][0], summary=summary,
+                  monitor=monitor_record(cell, start, done.rows, shear_wall))
     io.write_json(record, out_dir / "run.json")
     (out_dir / "checkpoint.pkl").unlink(missing_ok=True)  # the result is complete
     return record

@@ -1,0 +1,145 @@
+"""The stability study: its table on tiny cases, and each instability it met, caught with a
+clear message at small size (the guards' own unit tests are listed in
+workflow/report/stability.rst and not repeated here)."""
+import json
+import re
+
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+
+from simulator import units
+from simulator.coupling import step as coupled
+from simulator.scenes import shear_cell
+from simulator.studies import stability as st
+
+#: the smoke cell, with a gap of one node (gap_d = 1/6 at d/dx = 6)
+TINY = {"n_grains": 60, "length_x_d": 8.0, "d_over_dx": 6.0, "gap_d": 1 / 6,
+        "averaging_strain": 0.5, "transient_strain": 0.1, "ramp_strain": 0.2}
+OK = st.StabilityCase("tiny", "the smoke cell", numerics=TINY)
+REFUSED = st.StabilityCase("tiny_water", "water at 5.6 s-1 on a coarse lattice",
+                           physical=st.WATER_FAST, numerics=TINY)
+#: eta_f = 10 eta_w at 1.1 s-1, tau ~ 0.6: the rough-top case the density guard stopped
+TAU_06 = st.StabilityCase("tiny_tau_0.6", "tau ~ 0.6, solid Mach bound",
+                          physical={"eta_f": 0.01, "gamma_dot": 1.1}, numerics=TINY)
+FLUID_STOP = re.compile(r"fluid instability at step \d+, node \(x=\d+, y=\d+\): (density deviation"
+                        r"|Mach number|non-finite).* exceeds the bound")
+
+
+@pytest.fixture(scope="module")
+def tiny_rows(tmp_path_factory):
+    root = tmp_path_factory.mktemp("stability")
+    return root, [st.run_case(OK, root / "ok"), st.run_case(REFUSED, root / "refused")]
+
+
+def test_the_case_list_covers_the_issue():
+    cases = {c.name: c.case() for c in st.CASES}
+    kappas = sorted(c.numerics.stiffness_ratio for c in cases.values())
+    assert kappas[0] == 1e3 and kappas[-1] == 1e6 and {1e4, 1e5} <= set(kappas)
+    ph = [c.physical for c in cases.values()]
+    assert any(p.eta_f == 2.5 and p.gamma_dot == 0.28 for p in ph)  # 2500 eta_w
+    water = [k for k, c in cases.items() if c.physical.eta_f == 1e-3 and c.physical.gamma_dot == 5.6
+             and c.physical.sigma_s == 20]
+    assert len(water) >= 2  # refused at d/dx = 6, run just above the resolution it names
+    assert any(p.density_ratio == 0.5 for p in ph)
+    assert {20.0, 120.0} <= {p.sigma_s for p in ph}
+    e = [c.numerics.restitution for c in cases.values()]
+    assert min(e) <= 0.05 and max(e) >= 0.99
+
+
+def test_table_rows_of_a_run_and_a_refusal(tiny_rows, tmp_path):
+    root, (ok, refused) = tiny_rows
+    assert ok["status"] == "ok" and ok["caught_by"] == "" and ok["finite"] == 1
+    assert ok["exceeded"] == ""
+    assert ok["tau"] >= units.TAU_MIN and ok["n_sub"] >= 1 and ok["strain"] == pytest.approx(0.8, abs=0.03)
+    assert abs(ok["mass_drift"]) < 1e-9 and ok["mass_drift_max"] < 1e-9  # restore_mass: round-off
+    assert 0 < ok["overlap_max_d"] < 0.05 and 0 < ok["mach_grain_max"] < units.SOLID_MACH_MAX
+    assert 0 < ok["mach_fluid_max"] < units.MACH_MAX and 0 < ok["rho_dev_max"] < 0.1
+    assert 0.3 < ok["energy_balance"] < 1.5 and ok["time_per_strain"] > 0
+    # the records come from the run's own files
+    record = json.loads((root / "ok" / "run.json").read_text())
+    assert record["monitor"]["mach_grain_max"] == ok["mach_grain_max"]
+    ts = xr.open_dataset(root / "ok" / "timeseries.nc")
+    assert float(ts["overlap_max_d"].max()) == pytest.approx(ok["overlap_max_d"])
+    assert ts["mach_fluid_max"].attrs["units"] == "1"
+    # refused up front: no step, the bound and the fix in the message, nothing written
+    assert refused["status"] == "refused" and "below tau_min" in refused["message"]
+    assert "d/dx >=" in refused["message"] and np.isnan(refused["tau"])
+    assert sorted(p.name for p in (root / "refused").iterdir()) == ["case.yaml"]
+    ds = st.write_table([ok, refused], tmp_path / "table.csv", tmp_path / "table.nc")
+    table = pd.read_csv(tmp_path / "table.csv")
+    assert list(table["case"]) == ["tiny", "tiny_water"] and list(table["status"]) == ["ok", "refused"]
+    back = xr.open_dataset(tmp_path / "table.nc")
+    assert back["time_per_strain"].attrs["units"] == "s" and back["tau"].attrs["units"] == "1"
+    assert back.attrs["Conventions"] == "CF-1.10" and ds.sizes["case"] == 2
+
+
+def test_energy_balance_is_one_for_a_homogeneous_steady_shear():
+    summary = dict(sigma_t_wall=10.0, sigma_fluid_xy=1.0, sigma_t=9.5, sigma_t_kinetic=0.5,
+                   gamma_dot=2.0, gap=0.02, wall_height=0.04)
+    # D = (9.5 + 0.5 + 1) * 2 * 0.02, P = (10 + 1) * 1 * 0.04: the same power
+    assert st.energy_balance(summary, gamma_dot_imposed=1.0) == pytest.approx(1.0)
+    assert st.energy_balance({**summary, "gamma_dot": 1.0}, 1.0) == pytest.approx(0.5)  # slip
+
+
+def test_rough_top_at_tau_06_without_the_solid_speed_margin_is_stopped_by_the_monitor(
+        tmp_path, monkeypatch):
+    """The instability the study met: planned for the walls' speed only, free grains outrun
+    the walls (Ma 0.079 against 0.039 planned here) and the fluid's density leaves the window;
+    the monitor stops the run with the step, node and quantity, the records up to the last
+    sample go to failure.json, and no result file is written."""
+    monkeypatch.setattr(shear_cell, "SOLID_SPEED_MARGIN", 1.0)
+    row = st.run_case(TAU_06, tmp_path)
+    assert row["status"] == "failed" and row["caught_by"] == "fluid monitor"
+    assert FLUID_STOP.search(row["message"]) and "Lower the Mach number" in row["message"]
+    failure = json.loads((tmp_path / "failure.json").read_text())
+    assert failure["error"] == "InstabilityError" and failure["monitor"]["samples"] >= 1
+    assert row["mach_grain_max"] > row["mach_solid_planned"] and row["finite"] == 1
+    assert not (tmp_path / "steady.nc").exists() and not (tmp_path / "run.json").exists()
+
+
+def test_the_solid_speed_margin_keeps_the_same_case_in_the_window(tmp_path):
+    assert shear_cell.SOLID_SPEED_MARGIN == 2.0
+    row = st.run_case(TAU_06, tmp_path)
+    assert row["status"] == "ok" and row["finite"] == 1
+    assert row["mach_fluid_max"] < units.MACH_MAX and row["rho_dev_max"] < 0.1
+    assert row["mach_solid_planned"] == pytest.approx(units.SOLID_MACH_MAX / 2)  # bound binds
+
+
+@pytest.mark.parametrize("name, where", [
+    # eta_f = 100 eta_w, 1 s-1, d/dx = 8: the confinement squeezes the fluid out of the one-node
+    # gaps until the density leaves the window (measured near the bottom wall, strain 0.65)
+    ("sigma_120_gap_1_node", "density deviation"),
+    # water at tau = 0.505: the fluid next to the moving rough top wall runs away (measured:
+    # Mach 0.3 at strain 0.55) while the grains stay slow
+    ("water_fast_gap_1_node", "Mach number"),
+    # d/dx = 6 with gap_d = 0.125: 0.75 node between touching grains (strain 0.35)
+    ("gap_0.75_node", "density deviation"),
+])
+def test_squeezed_gaps_are_stopped_by_the_monitor(tmp_path, name, where):
+    """The study's rows whose gap between touching grains is one node or less: the monitor
+    stops them with the step, node and quantity; the records up to the last sample are kept
+    and no result file is written. (The default gap_d = 1/6, 1.33 node at d/dx = 8, runs them.)"""
+    row = st.run_case(st.BY_NAME[name], tmp_path)
+    assert row["status"] == "failed" and row["caught_by"] == "fluid monitor"
+    assert FLUID_STOP.search(row["message"]) and where in row["message"]
+    assert 0 < row["strain"] < 1.5 and row["finite"] == 1
+    assert not (tmp_path / "steady.nc").exists()
+
+
+def test_a_grain_guard_stop_is_a_failed_row(tmp_path, monkeypatch):
+    """The grain-speed guard (its physics: tests/coupling/test_step.py, test_light.py) stops a
+    shear cell as a failed row with its message; here triggered by lowering the guard."""
+    monkeypatch.setattr(coupled.check_grains, "__defaults__", (1e-3,))
+    row = st.run_case(OK, tmp_path)
+    assert row["status"] == "failed" and row["caught_by"] == "grain-speed guard"
+    assert re.search(r"grain \d+ unstable at lattice step \d+: speed .* exceeds the guard",
+                     row["message"])
+    assert json.loads((tmp_path / "failure.json").read_text())["error"] == "GrainInstabilityError"
+
+
+def test_bounds_passed_while_running_are_named_not_hidden():
+    row = {"mach_fluid_max": 0.113, "mach_grain_max": 0.03, "tau": 0.507}
+    assert st.exceeded(row) == f"fluid Mach 0.113 > {units.MACH_MAX:g}"
+    assert st.exceeded({"mach_fluid_max": float("nan"), "mach_grain_max": float("nan")}) == ""
