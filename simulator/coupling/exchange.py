@@ -173,8 +173,8 @@ def bounce_back_owned(f, nx, owner, pos, vel, omega, rho0, gi, share, force, tor
     walls' fill, which reads the density of rows 1 and ny for a moving wall, this one after it:
     for a node of those rows with links the wall term then differs by 6 w_i u_w times the
     share, a product of two small numbers; tests/coupling/test_fused.py has no link there).
-    Run it after the other halo fillers, then :func:`simulator.lbm.stream.stream_collide` with ``solid=owner``, which
-    collides only fluid nodes: they read solid nodes only through these slots, so ``f`` needs
+    Run it after the other halo fillers, then :func:`simulator.lbm.stream.stream_collide` with
+    ``solid=owner``, which collides only fluid nodes: they read solid nodes only through these slots, so ``f`` needs
     no solid fill, and the solid nodes of the output keep what that buffer held (copies of
     finite values: stale states and bounced slots; :func:`fill_solid` tidies them where the
     stored state is read).

@@ -8,9 +8,10 @@ One lattice step of duration dt (the fluid's, from :mod:`simulator.units`):
     2. DEM    ``n_sub`` velocity-Verlet sub-steps of dt / n_sub with that force held;
     3. move   the grains on the lattice: covered fluid leaves, uncovered nodes are refilled
               (:func:`simulator.coupling.refill.move_grains`), impulse per grain;
-    4. fluid  one stream-collide step with the grains' moving bounce-back inside the kernel
-              (:func:`simulator.coupling.exchange.stream_with_grains`; ``fused=False``: as the
-              last halo filler over a link list, the reference the fused path is tested against);
+    4. fluid  one stream-collide step of the fluid nodes, the grains' moving bounce-back found
+              from the owner map just before it (:func:`simulator.coupling.exchange.
+              stream_with_grains`; ``fused=False``: as the last halo filler over a link list,
+              the reference the fused path is tested against);
     5. force  classical momentum exchange over the links + covering/uncovering impulses
               (lattice units), converted to SI at the next ``hold``.
 
@@ -87,9 +88,10 @@ class Coupling:
     units: lattice <-> SI; n_sub: DEM sub-steps per lattice step; mass_si (N,): the grains'
     true masses [kg m-1]; added_si (N,): virtual mass m_a [kg m-1] (0: remedy off);
     grain_force_si (N, 2): constant non-hydrodynamic force on the grains [N m-1] (e.g. reduced
-    weight); average: hold (F_n + F_(n-1))/2 instead of F_n; fused: the bounce-back inside the
-    stream-collide step (False: over the link list as a halo filler, same results to
-    round-off, ~2x slower at Phi = 0.8, kept as the reference, benchmarks/coupled.md).
+    weight); average: hold (F_n + F_(n-1))/2 instead of F_n; fused: the bounce-back from the
+    owner map and a stream-collide of the fluid nodes only (False: over the link list as a halo
+    filler, same results to round-off, ~2x slower at Phi = 0.8, kept as the reference,
+    benchmarks/coupled.md).
     """
 
     fluid: solver.Fluid

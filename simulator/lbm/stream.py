@@ -11,7 +11,8 @@ and moving grains in the slots of their solid nodes that fluid nodes pull
 The one optional part, ``solid``: an int array like ``f``'s first two axes; nodes with
 ``solid[y, x] >= 0`` (a grain's) are neither collided nor written, so they keep the slots the
 grains wrote. Left out (None), Numba compiles the kernel without the test: the pure fluid step
-is the same machine code as before the option existed.
+gives bit-identical results at the same speed as before the option existed
+(benchmarks/coupled.md).
 """
 from numba import njit, prange
 
