@@ -3,7 +3,7 @@
 #   snakemake --workflow-profile workflow/profiles/slurm --configfile config/paper.yaml
 # Far beyond a 2-core machine: the paper spent about 1e5 CPU hours on its campaign.
 # Keys and defaults: workflow/schemas/config.schema.yaml; omitted numerics take the defaults of
-# simulator.cases.Numerics (the paper does not give its cell length: length_x_d stays 20 d).
+# simulator.cases.Numerics.
 results: results/paper
 cases: config/paper_cases.tsv   # water up to 5.6 s-1 (the default table stops at 0.56)
 rho_f: 1000.0
@@ -11,7 +11,11 @@ d_mean: 2.5e-3
 threads: 4                     # Numba threads per case = --cpus-per-task of its SLURM job
 numerics:
   n_grains: 1253
+  length_x_d: 20.0             # not given by the paper
   d_over_dx: 34.0
+  gap_d: 0.03                  # one node at d/dx = 34, the paper's "at least one fluid node"
+  transient_strain: 2.0
+  averaging_strain: 8.0
   excluded_layers: 5           # the paper's control volume: five layers off each wall
 resources:
   simulate_runtime_min: 4320   # 3 days: a guess, not a measurement; see the README

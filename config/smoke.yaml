@@ -13,6 +13,7 @@ numerics:
   averaging_strain: 0.6
   transient_strain: 0.2
   ramp_strain: 0.2
+  mach_max: 0.1          # tiny cells test the chain; the campaign's 0.03 comes from the convergence study
 resources:
   simulate_runtime_min: 10
   simulate_mem_mb: 1000

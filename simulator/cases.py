@@ -11,9 +11,24 @@ The case's key is made of the four physical values alone (:func:`case_key`), so 
 differ only in their numerics describe the same physical case (the convergence study runs such
 variants under its own folders).
 
-The numerical defaults are provisional: the error-versus-cost study (``snakemake convergence``)
-is to replace them by the cheapest settings whose discretisation error lies below the
-campaign's statistical error, and to cite its result here.
+Why these numerical defaults: the error-versus-cost study, ``snakemake convergence``
+(``config/convergence.yaml``, results in ``results/convergence/``; 2026-12-13, 20 min with
+``--cores 2``), ran an inertial water case (0.56 s-1, 20 Pa) and a viscous one (0.1 Pa s,
+2.8 s-1, 50 Pa) at d/dx = 6, 8, 12, 16, for 120 grains x 6 d and 200 grains x 10 d, averaging
+3 strains (and its first half). Measured:
+
+- mu: no trend with d/dx above the noise in any of the four series (e.g. 200 grains, water:
+  0.279, 0.292, 0.289, 0.282 +- 0.009-0.012); run-to-run jumps of 3-4 block-averaged SEMs
+  show that the statistical error of a 3-strain run is larger than its SEM says;
+- Phi: a resolved, monotone offset at d/dx <= 8 in the water case: +0.006 (200 grains) to
+  +0.010 (120 grains) above d/dx = 12-16, none in the viscous case;
+- size: the 120-grain cell gives mu ~0.02-0.03 above the 200-grain cell in the water case.
+
+So d/dx = 8 (the cheapest level whose mu and Im errors lie within the statistical scatter;
+Phi biased by <= +0.01 in the inertial regime, about the campaign's tolerance on Phi_c), 200
+grains in a cell 10 d long (the 120-grain cell biases mu), 3 strains averaged after a
+1-strain transient. d/dx = 12 would cost ~3x the campaign's time. Mach 0.03 (fluid): at 0.05
+the water case at d/dx = 16 trips the density guard; see ``config/convergence.yaml``.
 """
 from __future__ import annotations
 
@@ -67,10 +82,11 @@ class Physical:
 
 @dataclass(frozen=True)
 class Numerics:
-    """Numerical settings of a shear-cell case (provisional defaults, see the module doc)."""
+    """Numerical settings of a shear-cell case (defaults from the convergence study, see the
+    module doc)."""
 
-    n_grains: int = described(400, "number of free grains")
-    length_x_d: float = described(20.0, "periodic cell length along the flow, in mean diameters")
+    n_grains: int = described(200, "number of free grains")
+    length_x_d: float = described(10.0, "periodic cell length along the flow, in mean diameters")
     d_over_dx: float = described(8.0, "resolution: mean diameter over lattice spacing")
     gap_d: float = described(1 / 6, "contact radius minus hydrodynamic radius, over the mean "
                              "diameter (keeps fluid between touching grains; fixed in d so that "
@@ -80,12 +96,13 @@ class Numerics:
     stiffness_ratio: float = described(1000.0, "kappa = kn / sigma_s")
     restitution: float = described(0.5, "normal restitution coefficient e in (0, 1]")
     mu_s: float = described(0.4, "grain-grain friction coefficient (0 with the top wall)")
-    mach_max: float = described(units.MACH_MAX, "largest lattice Mach number of the fluid")
+    mach_max: float = described(0.03, "largest lattice Mach number of the fluid (the shear "
+                                "cell's moving grains need less than units.MACH_MAX)")
     tau_min: float = described(units.TAU_MIN, "lowest relaxation time allowed")
     tau_max: float = described(units.TAU_MAX, "highest relaxation time allowed (sets dt of viscous fluids)")
     ramp_strain: float = described(0.5, "strain over which the imposed shear rate ramps from zero")
-    transient_strain: float = described(2.0, "strain discarded at least before steady-state detection")
-    averaging_strain: float = described(8.0, "strain averaged over in steady state")
+    transient_strain: float = described(1.0, "strain discarded at least before steady-state detection")
+    averaging_strain: float = described(3.0, "strain averaged over in steady state")
     sample_strain: float = described(0.02, "strain between two samples of the time series")
     excluded_layers: int = described(5, "grain layers next to each wall left out of the control volume")
     drive: str = described("rough_top", "how the shear reaches the grains: 'rough_top' (a rough "

@@ -35,11 +35,11 @@ properties:
     properties:
       n_grains:
         type: integer
-        default: 400
+        default: 200
         description: number of free grains
       length_x_d:
         type: number
-        default: 20.0
+        default: 10.0
         description: periodic cell length along the flow, in mean diameters
       d_over_dx:
         type: number
@@ -69,8 +69,8 @@ properties:
         description: grain-grain friction coefficient (0 with the top wall)
       mach_max:
         type: number
-        default: 0.1
-        description: largest lattice Mach number of the fluid
+        default: 0.03
+        description: largest lattice Mach number of the fluid (the shear cell's moving grains need less than units.MACH_MAX)
       tau_min:
         type: number
         default: 0.505
@@ -85,11 +85,11 @@ properties:
         description: strain over which the imposed shear rate ramps from zero
       transient_strain:
         type: number
-        default: 2.0
+        default: 1.0
         description: strain discarded at least before steady-state detection
       averaging_strain:
         type: number
-        default: 8.0
+        default: 3.0
         description: strain averaged over in steady state
       sample_strain:
         type: number
