@@ -5,6 +5,7 @@ import math
 from pathlib import Path
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -45,8 +46,9 @@ def fluid_figure(table: pd.DataFrame, path) -> Path:
 
 
 def shear_figure(assessed: pd.DataFrame, path) -> Path:
-    """|error| of mu, Phi, Im against wall time per case, size and averaging, with the
-    statistical band (2 sigma) as error bars; labels give d/dx."""
+    """Signed error of mu, Phi, Im against wall time per case, size and averaging, with twice
+    the statistical band as error bars (a bar that crosses zero: error below the noise);
+    labels give d/dx."""
     ok = assessed[assessed["status"] == "ok"]
     cases = sorted(ok["case"].unique()) or ["(none ran)"]
     fig, axes = plt.subplots(len(cases), 3, figsize=(12, 3.6 * len(cases)), squeeze=False)
@@ -62,16 +64,18 @@ def shear_figure(assessed: pd.DataFrame, path) -> Path:
                 # the finest level is the reference unless Richardson extrapolated: hide its 0
                 show = ~finest | np.isfinite(g[q + "_order"])
                 marker, color = styles.get((size, avg), ("^", "k"))
-                ax.errorbar(g["wall_time_s"][show], np.abs(g[q + "_error"][show]),
+                ax.errorbar(g["wall_time_s"][show], g[q + "_error"][show],
                             yerr=2 * g[q + "_band"][show], fmt=marker + "-", color=color,
                             capsize=2, label=f"{size}, {avg} averaging")
                 for _, r in g[show].iterrows():
-                    ax.annotate(f"{r['d_over_dx']:g}", (r["wall_time_s"], abs(r[q + "_error"])),
+                    ax.annotate(f"{r['d_over_dx']:g}", (r["wall_time_s"], r[q + "_error"]),
                                 fontsize=7, textcoords="offset points", xytext=(3, 3))
+            ax.axhline(0.0, color="0.5", lw=0.8)
             ax.set_xscale("log")
-            ax.set_yscale("symlog", linthresh=1e-3)
+            ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             ax.set_xlabel("wall time [s] (one core)")
-            ax.set_ylabel(f"|error| of {LABELS[q]}")
+            ax.set_ylabel(f"error of {LABELS[q]} (vs reference)")
             ax.set_title(f"{case}: {LABELS[q]} (labels: d/dx)", fontsize=9)
         row[0].legend(fontsize=7)
     fig.tight_layout()
