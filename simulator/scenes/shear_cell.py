@@ -138,25 +138,31 @@ def lattice_width(case: Case) -> int:
     return max(int(round(case.numerics.length_x_d * case.numerics.d_over_dx)), 4)
 
 
-#: Fastest solid planned for, over the wall layers' speed gamma_dot h/2. The free grains move
-#: faster than the walls (velocity fluctuations, the top wall's vertical motion): measured in
-#: the stability study (simulator/studies/stability.py, 12 small cells, 1.5 strains), the
-#: fastest free grain reached 1.5 ... 2.4 times the wall speed (median 1.7), also in the
-#: viscous cases. Planned at 1x, the case eta_f = 10 eta_w at 1.1 s-1 (tau 0.61) ran with
-#: grains at Ma 0.12 and fluid at Ma 0.13 (above SOLID_MACH_MAX and MACH_MAX) and density
-#: excursions of 0.089 (the guard stops at 0.1); planned at 2x, Ma 0.052 / 0.066 and 0.047.
-#: Cost: only cases bound by the solid Mach take more steps (default campaign: +24 % lattice
-#: updates, 2 more of 73 cases refused at d/dx = 8).
-SOLID_SPEED_MARGIN = 2.0
+#: How far past the wall layers' speed gamma_dot h/2 the solids are planned for, in grain
+#: diameters: the fastest solid is taken at gamma_dot (h/2 + SOLID_SPEED_MARGIN_D d). The free
+#: grains outrun the walls (velocity fluctuations ~ gamma_dot d, the top wall's vertical
+#: motion), by an excess that is additive in d rather than proportional to h: measured in the
+#: stability study (simulator/studies/stability.py, 1.5 strains) and on taller cells (1 strain,
+#: d/dx = 6, 10 d long), the fastest free grain went past the wall speed by up to 4.1 d gamma_dot
+#: (60 grains, h/2 = 4.8 d), 2.7 ... 10.2 d, median 6.3 d (the 14 cells of 120 grains that ran,
+#: h/2 = 7 d, viscous ones too), 8.2 d (240 grains, h/2 = 13 d) and 5.5 / 8.2 d (400 grains,
+#: h/2 = 21 d, eta_f = 0.1 / 0.01 Pa s). Planned for the walls alone, eta_f = 10 eta_w at
+#: 1.1 s-1 (tau 0.61; 120 grains, d/dx = 6, one-node gap) ran with grains at Ma 0.12 and fluid at
+#: Ma 0.13 (above SOLID_MACH_MAX and MACH_MAX) and density excursions of 0.089 (the guard stops
+#: at 0.1), and on the 60-grain cell of tests/studies/test_stability.py the guard stopped it;
+#: with the margin both run inside the bounds. Cost: nothing at the campaign's fluid Mach 0.03
+#: (the fluid bound binds first: config.yaml's 76 and paper.yaml's 73 cases get the same
+#: lattices with and without it); it binds at the window's own Mach 0.1 (smoke, stability).
+SOLID_SPEED_MARGIN_D = 10.0
 
 
 def plan_lattice(case: Case, column_height_si: float) -> tuple[units.FluidLattice, int, int, float]:
     """(fluid lattice, ny, nx, fluid height) for a column of the given height; refuses a case
     outside the stability window (StabilityError names the bound and the fix).
 
-    Fastest fluid: the top of the domain, gamma_dot (H - h/2); fastest solid:
-    :data:`SOLID_SPEED_MARGIN` times the wall layers' gamma_dot h/2 (the free grains outrun
-    the walls)."""
+    Fastest fluid: the top of the domain, gamma_dot (H - h/2); fastest solid: the wall
+    layers' gamma_dot h/2 plus :data:`SOLID_SPEED_MARGIN_D` d gamma_dot (the free grains
+    outrun the walls)."""
     ph, nm = case.physical, case.numerics
     dx = ph.d_mean / nm.d_over_dx
     nx = lattice_width(case)
@@ -166,7 +172,7 @@ def plan_lattice(case: Case, column_height_si: float) -> tuple[units.FluidLattic
     lat = units.fluid_lattice(d_si=ph.d_mean, d_over_dx=nm.d_over_dx, nu_si=ph.nu_f,
                               rho_si=ph.rho_f, u_max_si=ph.gamma_dot * (height - y_ref),
                               gamma_dot_si=ph.gamma_dot,
-                              u_solid_max_si=SOLID_SPEED_MARGIN * ph.gamma_dot * y_ref,
+                              u_solid_max_si=ph.gamma_dot * (y_ref + SOLID_SPEED_MARGIN_D * ph.d_mean),
                               window=nm.window)
     return lat, ny, nx, height
 

@@ -2,14 +2,13 @@
 
 Every case of :data:`CASES` is a small shear cell (:data:`BASE`: 120 grains, 10 d long,
 d/dx = 8, the campaign's resolution, 1.5 strains) with one extreme value of the paper's ranges
-or of the numerics: kappa = kn/sigma_s from 1e3 to 1e6; eta_f = 2500 eta_w at 0.28 s-1 (tau
-near tau_max); water at 5.6 s-1 and sigma_s = 20 Pa (tau near 0.5: refused at d/dx = 8, run on
-a thinner cell just above the d/dx its refusal names, tau = 0.505, and at d/dx = 24, tau =
-0.507); light grains r = 0.5; sigma_s = 20 and 120 Pa; restitution 0.05 and 0.99; the
-moderately viscous fluid at tau ~ 0.6 where the solid Mach bound binds; and the default grain
-gap of 0.125 d on a coarse lattice (0.75 node at d/dx = 6); two cases repeat an extreme with
-the one-node gap the defaults had before d8db61a (sigma_s = 120 Pa, water near tau_min), where
-the monitor stopped them.
+or of the numerics: kappa = kn/sigma_s from 1e3 to 1e6; eta_f = 2500 eta_w at 0.28 s-1 (tau at
+tau_max); water at 5.6 s-1 and sigma_s = 20 Pa (tau near 0.5: refused at d/dx = 8, run on a
+thinner cell just above the d/dx its refusal names, tau = 0.505), and water at 1.2 s-1 where
+tau = 0.505 at d/dx = 8; light grains r = 0.5; sigma_s = 20 and 120 Pa; restitution 0.05 and
+0.99; the moderately viscous fluid at tau ~ 0.6 where the solid Mach bound binds; and three
+cases with a gap between touching grains of one node or less (the default gap_d was 0.125 d,
+one node at d/dx = 8, until d8db61a).
 
 A case ends in one of three ways, each a row of the table:
 
@@ -43,12 +42,15 @@ import xarray as xr
 from simulator import io, units
 from simulator.cases import Case, case_from_mapping, write_case_file
 
-#: the small cell every case starts from (what each case changes is in its own entry)
+#: The small cell every case starts from (what each case changes is in its own entry). The
+#: fluid Mach bound is the stability window's own (units.MACH_MAX), not the campaign's
+#: accuracy choice (0.03, from the convergence study), so that the cases probe the window's
+#: edges; the gap and the solid bound are the defaults.
 BASE = {"physical": {"eta_f": 0.1, "gamma_dot": 1.0, "sigma_s": 50.0, "density_ratio": 2.5,
                      "group": "stability"},
         "numerics": {"n_grains": 120, "length_x_d": 10.0, "d_over_dx": 8.0, "excluded_layers": 2,
                      "ramp_strain": 0.2, "transient_strain": 0.3, "averaging_strain": 1.0,
-                     "sample_strain": 0.05}}
+                     "sample_strain": 0.05, "mach_max": units.MACH_MAX}}
 
 
 @dataclass(frozen=True)
@@ -78,11 +80,11 @@ CASES = (
     StabilityCase("water_fast_coarse", "water at 5.6 s-1, sigma_s = 20 Pa, d/dx = 8: tau below "
                   "tau_min at the Mach bounds", physical=WATER_FAST),
     StabilityCase("water_fast_fine", "water at 5.6 s-1, sigma_s = 20 Pa, thinner cell (48 grains, "
-                  "8 d) at d/dx = 17, just above the 16.2 its refusal names: tau close to tau_min",
+                  "8 d) at d/dx = 29, just above the 28.3 its refusal names: tau close to tau_min",
                   physical=WATER_FAST,
-                  numerics={"d_over_dx": 17.0, "n_grains": 48, "length_x_d": 8.0}),
-    StabilityCase("water_fast_d24", "the same at d/dx = 24: tau = 0.507", physical=WATER_FAST,
-                  numerics={"d_over_dx": 24.0, "n_grains": 48, "length_x_d": 8.0}),
+                  numerics={"d_over_dx": 29.0, "n_grains": 48, "length_x_d": 8.0}),
+    StabilityCase("water_tau_min", "water at 1.2 s-1, sigma_s = 20 Pa, d/dx = 8: tau = 0.5054",
+                  physical={**WATER_FAST, "gamma_dot": 1.2}),
     StabilityCase("tau_0.6", "eta_f = 10 eta_w at 1.1 s-1: tau ~ 0.6, the solid Mach bound "
                   "binds", physical={"eta_f": 0.01, "gamma_dot": 1.1}),
     StabilityCase("light_r0.5", "light grains r = rho_s/rho_f = 0.5 (added mass)",
@@ -94,13 +96,12 @@ CASES = (
                   numerics={"restitution": 0.05}),
     StabilityCase("e_0.99", "restitution near 1 (nearly elastic)", numerics={"restitution": 0.99}),
     StabilityCase("sigma_120_gap_1_node", "sigma_s = 120 Pa with a one-node gap (gap_d = 0.125 at "
-                  "d/dx = 8, the default until d8db61a)",
+                  "d/dx = 8)",
                   physical={"sigma_s": 120.0}, numerics={"gap_d": 0.125}),
-    StabilityCase("water_fast_gap_1_node", "water_fast_fine with a one-node gap (gap_d = 1/17)",
-                  physical=WATER_FAST,
-                  numerics={"d_over_dx": 17.0, "n_grains": 48, "length_x_d": 8.0, "gap_d": 1 / 17}),
-    StabilityCase("gap_0.75_node", "restitution 0.99 at d/dx = 6 with gap_d = 0.125 (the default "
-                  "until d8db61a): 0.75 node, near the smallest gap the mapping allows",
+    StabilityCase("water_tau_min_gap_1_node", "water_tau_min with a one-node gap (gap_d = 1/8)",
+                  physical={**WATER_FAST, "gamma_dot": 1.2}, numerics={"gap_d": 1 / 8}),
+    StabilityCase("gap_0.75_node", "restitution 0.99 at d/dx = 6 with gap_d = 0.125: 0.75 node, "
+                  "near the smallest gap the mapping allows",
                   numerics={"restitution": 0.99, "d_over_dx": 6.0, "gap_d": 0.125}),
 )
 BY_NAME = {c.name: c for c in CASES}

@@ -14,8 +14,8 @@ from simulator.coupling import step as coupled
 from simulator.scenes import shear_cell
 from simulator.studies import stability as st
 
-#: the smoke cell, with a gap of one node (gap_d = 1/6 at d/dx = 6)
-TINY = {"n_grains": 60, "length_x_d": 8.0, "d_over_dx": 6.0, "gap_d": 1 / 6,
+#: the smoke cell (gap of one node: gap_d = 1/6 at d/dx = 6; the window's Mach bound)
+TINY = {"n_grains": 60, "length_x_d": 8.0, "d_over_dx": 6.0, "gap_d": 1 / 6, "mach_max": 0.1,
         "averaging_strain": 0.5, "transient_strain": 0.1, "ramp_strain": 0.2}
 OK = st.StabilityCase("tiny", "the smoke cell", numerics=TINY)
 REFUSED = st.StabilityCase("tiny_water", "water at 5.6 s-1 on a coarse lattice",
@@ -41,7 +41,7 @@ def test_the_case_list_covers_the_issue():
     assert any(p.eta_f == 2.5 and p.gamma_dot == 0.28 for p in ph)  # 2500 eta_w
     water = [k for k, c in cases.items() if c.physical.eta_f == 1e-3 and c.physical.gamma_dot == 5.6
              and c.physical.sigma_s == 20]
-    assert len(water) >= 2  # refused at d/dx = 6, run just above the resolution it names
+    assert len(water) == 2  # refused at d/dx = 8, run just above the resolution it names
     assert any(p.density_ratio == 0.5 for p in ph)
     assert {20.0, 120.0} <= {p.sigma_s for p in ph}
     e = [c.numerics.restitution for c in cases.values()]
@@ -89,7 +89,7 @@ def test_rough_top_at_tau_06_without_the_solid_speed_margin_is_stopped_by_the_mo
     the walls (Ma 0.079 against 0.039 planned here) and the fluid's density leaves the window;
     the monitor stops the run with the step, node and quantity, the records up to the last
     sample go to failure.json, and no result file is written."""
-    monkeypatch.setattr(shear_cell, "SOLID_SPEED_MARGIN", 1.0)
+    monkeypatch.setattr(shear_cell, "SOLID_SPEED_MARGIN_D", 0.0)
     row = st.run_case(TAU_06, tmp_path)
     assert row["status"] == "failed" and row["caught_by"] == "fluid monitor"
     assert FLUID_STOP.search(row["message"]) and "Lower the Mach number" in row["message"]
@@ -100,20 +100,18 @@ def test_rough_top_at_tau_06_without_the_solid_speed_margin_is_stopped_by_the_mo
 
 
 def test_the_solid_speed_margin_keeps_the_same_case_in_the_window(tmp_path):
-    assert shear_cell.SOLID_SPEED_MARGIN == 2.0
+    assert shear_cell.SOLID_SPEED_MARGIN_D == 10.0
     row = st.run_case(TAU_06, tmp_path)
-    assert row["status"] == "ok" and row["finite"] == 1
+    assert row["status"] == "ok" and row["finite"] == 1 and row["exceeded"] == ""
     assert row["mach_fluid_max"] < units.MACH_MAX and row["rho_dev_max"] < 0.1
-    assert row["mach_solid_planned"] == pytest.approx(units.SOLID_MACH_MAX / 2)  # bound binds
+    # the walls (h/2 ~ 5 d) planned at a third of the solid bound: room for 10 d of excess
+    assert row["mach_solid_planned"] < units.SOLID_MACH_MAX / 2
 
 
 @pytest.mark.parametrize("name, where", [
     # eta_f = 100 eta_w, 1 s-1, d/dx = 8: the confinement squeezes the fluid out of the one-node
     # gaps until the density leaves the window (measured near the bottom wall, strain 0.65)
     ("sigma_120_gap_1_node", "density deviation"),
-    # water at tau = 0.505: the fluid next to the moving rough top wall runs away (measured:
-    # Mach 0.3 at strain 0.55) while the grains stay slow
-    ("water_fast_gap_1_node", "Mach number"),
     # d/dx = 6 with gap_d = 0.125: 0.75 node between touching grains (strain 0.35)
     ("gap_0.75_node", "density deviation"),
 ])
@@ -126,6 +124,18 @@ def test_squeezed_gaps_are_stopped_by_the_monitor(tmp_path, name, where):
     assert FLUID_STOP.search(row["message"]) and where in row["message"]
     assert 0 < row["strain"] < 1.5 and row["finite"] == 1
     assert not (tmp_path / "steady.nc").exists()
+
+
+def test_water_near_tau_min_with_a_one_node_gap_runs_past_the_fluid_mach_bound_and_says_so(
+        tmp_path):
+    """The study's row water_tau_min_gap_1_node (water at 1.2 s-1, tau = 0.505, d/dx = 8): the
+    fluid next to the moving rough top wall reaches Mach 0.115 (planned 0.031) while the grains
+    stay slow; below the guards' limits it runs, and the row names the bound it went past."""
+    row = st.run_case(st.BY_NAME["water_tau_min_gap_1_node"], tmp_path)
+    assert row["tau"] == pytest.approx(units.TAU_MIN, abs=1e-3)
+    assert row["status"] == "ok" and row["finite"] == 1
+    assert row["exceeded"].startswith("fluid Mach") and row["mach_fluid_max"] > units.MACH_MAX
+    assert row["mach_grain_max"] < units.SOLID_MACH_MAX
 
 
 def test_a_grain_guard_stop_is_a_failed_row(tmp_path, monkeypatch):
