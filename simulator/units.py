@@ -35,6 +35,15 @@ Measured bounds (tests/test_units.py and tests/lbm/test_stability_window.py just
   gives max |rho - 1| = 0.009 / 0.019 / blow-up past 0.1 at tau = 0.51, and 0.011 / 0.023 /
   0.047 at tau = 2; the glued bottom layer of a dense water shear cell (tau 0.507) sliding at
   Ma 0.075 drove the density past 0.1. Half the fluid's Mach bound keeps the pulses near 2 %.
+- ``CONFINING_STRESS_MAX = 0.05``: the confining stress over the lattice pressure scale,
+  sigma_s / (rho_f c_s^2) with c_s = dx / (sqrt(3) dt) the lattice sound speed in SI. The
+  grains transmit sigma_s through the fluid in their pores as transient pore pressure, which
+  the LBM can only carry as a density change, so the density excursions scale with this
+  ratio. Measured on the default campaign (200 grains, d/dx = 8, Mach 0.03, 33 cases run):
+  every case up to 0.083 ran; the four at 0.18, 0.21, 0.33 and 0.80 (slow shear, hence large
+  dt, of low-viscosity fluids) were stopped by the density guard (|rho - 1| > 0.1) after
+  5000-14000 steps. It bounds dt by dx (beta rho_f / (3 sigma_s))^(1/2); with tau_min it
+  limits water at d/dx = 8 to sigma_s <~ 60 Pa, whatever the shear rate.
 """
 from __future__ import annotations
 
@@ -48,6 +57,7 @@ TAU_MAX = 5.0
 MACH_MAX = 0.1
 VISCOUS_STRESS_MAX = 1e-4
 SOLID_MACH_MAX = 0.05
+CONFINING_STRESS_MAX = 0.05
 CS_LU = math.sqrt(CS2)
 
 
@@ -80,6 +90,7 @@ class StabilityWindow:
     mach_max: float = MACH_MAX
     viscous_stress_max: float = VISCOUS_STRESS_MAX
     solid_mach_max: float = SOLID_MACH_MAX
+    confining_stress_max: float = CONFINING_STRESS_MAX
 
     def __post_init__(self):
         if not (0.5 < self.tau_min < self.tau_max):
@@ -91,6 +102,8 @@ class StabilityWindow:
             raise ValueError(f"viscous_stress_max={self.viscous_stress_max} must be > 0")
         if not (0.0 < self.solid_mach_max < 1.0):
             raise ValueError(f"solid_mach_max={self.solid_mach_max} must lie in (0, 1)")
+        if not (self.confining_stress_max > 0.0):
+            raise ValueError(f"confining_stress_max={self.confining_stress_max} must be > 0")
 
 
 @dataclass(frozen=True)
@@ -177,15 +190,17 @@ class FluidLattice:
 
 def fluid_lattice(*, d_si: float, d_over_dx: float, nu_si: float, rho_si: float,
                   u_max_si: float, gamma_dot_si: float = 0.0, u_solid_max_si: float = 0.0,
+                  stress_si: float = 0.0,
                   window: StabilityWindow = StabilityWindow()) -> FluidLattice:
     """Lattice for a fluid of kinematic viscosity ``nu_si`` whose fastest speed is ``u_max_si``,
     sheared at ``gamma_dot_si`` (0: no imposed shear), with solids moving at up to
-    ``u_solid_max_si`` (0: none).
+    ``u_solid_max_si`` (0: none) and grains confined at ``stress_si`` [Pa] (0: none).
 
     dx = d/(d/dx). The time step is the largest allowed: dt = min(dt_Mach, dt_tau_max, dt_visc,
-    dt_solid) with dt_Mach = Ma_max c_s dx / u_max, dt_tau_max = (tau_max - 1/2) dx^2 / (3 nu),
-    dt_visc = (P_max dx^2 / (3 nu gamma_dot))^(1/2) (``viscous_stress_max``) and
-    dt_solid = Ma_solid_max c_s dx / u_solid_max. Refused if the
+    dt_solid, dt_stress) with dt_Mach = Ma_max c_s dx / u_max, dt_tau_max = (tau_max - 1/2)
+    dx^2 / (3 nu), dt_visc = (P_max dx^2 / (3 nu gamma_dot))^(1/2) (``viscous_stress_max``),
+    dt_solid = Ma_solid_max c_s dx / u_solid_max and dt_stress = dx (beta rho / (3 sigma))^(1/2)
+    (``confining_stress_max`` = beta). Refused if the
     resulting tau = 1/2 + 3 nu dt / dx^2 is below tau_min; since at the Mach bound
     tau - 1/2 = 3 nu Ma_max c_s / (u_max dx), the message gives the resolution that fixes it.
     """
@@ -211,16 +226,32 @@ def fluid_lattice(*, d_si: float, d_over_dx: float, nu_si: float, rho_si: float,
         raise ValueError(f"u_solid_max_si={u_solid_max_si!r} must be a finite speed >= 0")
     if u_solid_max_si > 0.0:
         dt = min(dt, window.solid_mach_max * CS_LU * dx / u_solid_max_si)
+    stress_si = float(stress_si)
+    if not (math.isfinite(stress_si) and stress_si >= 0.0):
+        raise ValueError(f"stress_si={stress_si!r} must be a finite stress >= 0")
+    dt_stress = math.inf
+    if stress_si > 0.0:
+        # sigma / (rho c_s^2) <= beta with c_s = dx / (sqrt(3) dt)
+        dt_stress = dx * math.sqrt(window.confining_stress_max * rho_si / (3.0 * stress_si))
+        dt = min(dt, dt_stress)
     tau = 0.5 + 3.0 * nu_si * dt / dx**2
     if tau < window.tau_min:
         needed = d_over_dx * (window.tau_min - 0.5) / (tau - 0.5)
+        if dt == dt_stress:  # tau - 1/2 = nu (3 beta rho / sigma)^(1/2) / dx: also ~ 1/dx
+            bound = (f"the confining-stress bound sigma_s / (rho c_s^2) <= "
+                     f"{window.confining_stress_max} (sigma_s = {stress_si:.3g} Pa, nu = "
+                     f"{nu_si:.3g} m2 s-1, d/dx = {d_over_dx:g})")
+            other = "or a lower confining stress or higher viscosity"
+        else:
+            bound = (f"the Mach bounds Ma_max = {window.mach_max}, Ma_solid_max = "
+                     f"{window.solid_mach_max} (nu = {nu_si:.3g} m2 s-1, fastest fluid speed "
+                     f"{u_max_si:.3g} m s-1, fastest solid {u_solid_max_si:.3g} m s-1, d/dx = "
+                     f"{d_over_dx:g})")
+            other = "or a lower speed or higher viscosity"
         raise StabilityError(
-            f"tau = {tau:.6g} is below tau_min = {window.tau_min} at the Mach bounds "
-            f"Ma_max = {window.mach_max}, Ma_solid_max = {window.solid_mach_max} (nu = "
-            f"{nu_si:.3g} m2 s-1, fastest fluid speed {u_max_si:.3g} m s-1, fastest solid "
-            f"{u_solid_max_si:.3g} m s-1, d/dx = {d_over_dx:g}). Smallest fix: d/dx >= "
-            f"{math.ceil(needed * 1000) / 1000:g} (tau - 1/2 grows like 1/dx at fixed Mach), "
-            f"or a lower speed or higher viscosity.")
+            f"tau = {tau:.6g} is below tau_min = {window.tau_min} at {bound}. Smallest fix: "
+            f"d/dx >= {math.ceil(needed * 1000) / 1000:g} (tau - 1/2 grows like 1/dx at that bound), "
+            f"{other}.")
     units = LatticeUnits(dx_si=dx, dt_si=dt, rho_si=rho_si)
     mach = units.velocity_lu(u_max_si) / CS_LU
     return FluidLattice(units=units, tau=tau, mach=mach, window=window)

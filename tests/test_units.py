@@ -91,3 +91,17 @@ def test_viscous_stress_bound_limits_the_time_step_of_sheared_viscous_fluids():
     assert 3 * bound.units.nu_lu(1e-4) * 1.0 * dt == pytest.approx(units.VISCOUS_STRESS_MAX, rel=1e-9)
     with pytest.raises(ValueError, match="gamma_dot_si"):
         fluid_lattice(**kw, gamma_dot_si=-1.0)
+
+
+def test_confining_stress_bound_limits_the_time_step_and_names_itself_when_it_refuses():
+    from simulator.units import CONFINING_STRESS_MAX, CS_LU, StabilityError, fluid_lattice
+
+    kw = dict(d_si=2.5e-3, d_over_dx=8, nu_si=1e-5, rho_si=1000.0, u_max_si=0.01)
+    free = fluid_lattice(**kw)
+    bound = fluid_lattice(**kw, stress_si=120.0)
+    c_s = bound.units.dx_si / bound.units.dt_si * CS_LU
+    assert bound.units.dt_si < free.units.dt_si
+    assert 120.0 / (1000.0 * c_s**2) == pytest.approx(CONFINING_STRESS_MAX)
+    # water at 110 Pa: tau - 1/2 = nu (3 beta rho / sigma)^(1/2) / dx = 0.0037 < 0.005
+    with pytest.raises(StabilityError, match="confining-stress bound.*d/dx >= 10.7"):
+        fluid_lattice(**{**kw, "nu_si": 1e-6}, stress_si=110.0)

@@ -173,7 +173,7 @@ def plan_lattice(case: Case, column_height_si: float) -> tuple[units.FluidLattic
                               rho_si=ph.rho_f, u_max_si=ph.gamma_dot * (height - y_ref),
                               gamma_dot_si=ph.gamma_dot,
                               u_solid_max_si=ph.gamma_dot * (y_ref + SOLID_SPEED_MARGIN_D * ph.d_mean),
-                              window=nm.window)
+                              stress_si=ph.sigma_s, window=nm.window)
     return lat, ny, nx, height
 
 
