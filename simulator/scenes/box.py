@@ -259,7 +259,7 @@ def build(cfg: Config) -> Built:
 # --------------------------------------------------------------------------- running
 #: update rates for the cost estimate of ``check`` (one core of the development machine):
 #: the fluid step alone (benchmarks/README.md, ~240 MLUPS at 1024^2), the coupled step at the
-#: campaign's packing (Phi = 0.8, d/dx = 8: ~20 MLUPS, benchmarks/coupled.md; dilute boxes are
+#: campaign's packing (Phi = 0.8, d/dx = 8: ~40-50 MLUPS on a quiet core since the fused path, benchmarks/coupled.md; dilute boxes are
 #: faster, so this over-estimates them) and the DEM (benchmarks/dem.md, ~3e7 grain-steps/s)
 FLUID_MLUPS = 240.0
 COUPLED_MLUPS = 40.0
