@@ -1,5 +1,6 @@
 # Campaign of Amarsid et al., PRE 96, 012901 (2017): one job per case, then aggregate, fit, report.
-#   snakemake --cores 2                                   the default campaign (config/config.yaml)
+#   snakemake --cores 2                                   the default campaign (config/config.yaml),
+#                                                         with the convergence and stability studies
 #   snakemake --cores 2 --configfile config/smoke.yaml    a few tiny cases (CI)
 #   snakemake --cores 2 --forcerun results/cases/<case>/status.json   rerun one case (+ downstream)
 configfile: "config/config.yaml"
@@ -23,3 +24,6 @@ rule all:
         rules.aggregate.output,
         rules.fit.output,
         rules.report.output,
+        # the error-against-run-time and stability studies, when the config asks for them
+        rules.convergence_report.output if config.get("studies") else [],
+        rules.stability_table.output if config.get("studies") else [],

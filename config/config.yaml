@@ -10,6 +10,7 @@ numerics: {}
 resources:
   simulate_runtime_min: 60
   simulate_mem_mb: 2000
+studies: true        # the convergence and stability studies run too, and appear in the report
 fit:
   n_boot: 200
   alpha_v: null

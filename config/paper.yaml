@@ -20,6 +20,7 @@ numerics:
 resources:
   simulate_runtime_min: 4320   # 3 days: a guess, not a measurement; see the README
   simulate_mem_mb: 4000        # a 1.9 M-node lattice: well under 1 GB
+studies: false        # the studies run with the default config
 fit:
   n_boot: 200
   alpha_v: null

@@ -17,6 +17,7 @@ numerics:
 resources:
   simulate_runtime_min: 10
   simulate_mem_mb: 1000
+studies: false        # the studies are far too long for a smoke test
 fit:
   n_boot: 10
   alpha_v: null

@@ -51,13 +51,19 @@ def test_lint_is_clean():
 
 @needs_snakemake
 def test_dry_run_plans_one_simulate_job_per_case():
-    proc = snakemake("-n", "--cores", "2", "--quiet", "rules")
+    proc = snakemake("-n", "--forceall", "--cores", "2", "--quiet", "rules")
     assert proc.returncode == 0, proc.stderr
     counts = {line.split()[0]: int(line.split()[1]) for line in proc.stdout.splitlines()
               if len(line.split()) == 2 and line.split()[1].isdigit()}
     import pandas as pd
     n_cases = len(pd.read_csv(ROOT / "config/cases.tsv", sep="\t", comment="#"))
     assert counts["simulate"] == n_cases and counts["aggregate"] == 1 and counts["report"] == 1
+    # config.yaml sets studies: true, so the default target runs both studies too
+    assert counts["convergence_report"] == 1 and counts["stability_table"] == 1
+    smoke = snakemake("-n", "--forceall", "--cores", "2", "--quiet", "rules", "--configfile",
+                      "config/smoke.yaml")
+    assert smoke.returncode == 0, smoke.stderr
+    assert "convergence_report" not in smoke.stdout and "stability_table" not in smoke.stdout
 
 
 @needs_snakemake

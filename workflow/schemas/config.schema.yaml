@@ -128,6 +128,12 @@ properties:
         minimum: 100
         default: 2000
         description: memory of one simulate job [MB]
+  studies:
+    type: boolean
+    default: false
+    description: also run the convergence and stability studies (`snakemake convergence`,
+      `snakemake stability`) as part of the default target, so that their figures and tables
+      are in the report
   fit:
     type: object
     default: {}
