@@ -1,6 +1,7 @@
 """The stability study: its table on tiny cases, and each instability it met, caught with a
 clear message at small size (the guards' own unit tests are listed in
 workflow/report/stability.rst and not repeated here)."""
+import dataclasses
 import json
 import re
 
@@ -83,8 +84,22 @@ def test_energy_balance_is_one_for_a_homogeneous_steady_shear():
     assert st.energy_balance({**summary, "gamma_dot": 1.0}, 1.0) == pytest.approx(0.5)  # slip
 
 
+@pytest.fixture
+def without_stress_bound(monkeypatch):
+    """Plan lattices without the confining-stress bound (units.CONFINING_STRESS_MAX), added
+    after this study: it shrinks dt at sigma_s/(rho c_s^2) > 0.05 and so also keeps these
+    cases in the window; the tests reproduce the instabilities the other bounds address."""
+    planned = units.fluid_lattice
+
+    def unbounded(**kw):
+        kw["window"] = dataclasses.replace(kw["window"], confining_stress_max=1e9)
+        return planned(**kw)
+
+    monkeypatch.setattr(shear_cell.units, "fluid_lattice", unbounded)
+
+
 def test_rough_top_at_tau_06_without_the_solid_speed_margin_is_stopped_by_the_monitor(
-        tmp_path, monkeypatch):
+        tmp_path, monkeypatch, without_stress_bound):
     """The instability the study met: planned for the walls' speed only, free grains outrun
     the walls (Ma 0.079 against 0.039 planned here) and the fluid's density leaves the window;
     the monitor stops the run with the step, node and quantity, the records up to the last
@@ -115,7 +130,7 @@ def test_the_solid_speed_margin_keeps_the_same_case_in_the_window(tmp_path):
     # d/dx = 6 with gap_d = 0.125: 0.75 node between touching grains (strain 0.35)
     ("gap_0.75_node", "density deviation"),
 ])
-def test_squeezed_gaps_are_stopped_by_the_monitor(tmp_path, name, where):
+def test_squeezed_gaps_are_stopped_by_the_monitor(tmp_path, name, where, without_stress_bound):
     """The study's rows whose gap between touching grains is one node or less: the monitor
     stops them with the step, node and quantity; the records up to the last sample are kept
     and no result file is written. (The default gap_d = 1/6, 1.33 node at d/dx = 8, runs them.)"""
