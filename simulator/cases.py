@@ -12,23 +12,25 @@ differ only in their numerics describe the same physical case (the convergence s
 variants under its own folders).
 
 Why these numerical defaults: the error-versus-cost study, ``snakemake convergence``
-(``config/convergence.yaml``, results in ``results/convergence/``; 2026-12-13, 20 min with
-``--cores 2``), ran an inertial water case (0.56 s-1, 20 Pa) and a viscous one (0.1 Pa s,
-2.8 s-1, 50 Pa) at d/dx = 6, 8, 12, 16, for 120 grains x 6 d and 200 grains x 10 d, averaging
-3 strains (and its first half). Measured:
+(``config/convergence.yaml``, results in ``results/convergence/``), ran an inertial water case
+(0.56 s-1, 20 Pa) and a viscous one (0.1 Pa s, 2.8 s-1, 50 Pa) at d/dx = 6, 8, 12, 16, for
+120 grains x 6 d and 200 grains x 10 d, averaging 3 strains (and its first half). Run twice on
+2026-12-13 (the second as part of the default target, code differing only by round-off, so
+the trajectories differ), measured:
 
-- mu: no trend with d/dx above the noise in any of the four series (e.g. 200 grains, water:
-  0.279, 0.292, 0.289, 0.282 +- 0.009-0.012); run-to-run jumps of 3-4 block-averaged SEMs
-  show that the statistical error of a 3-strain run is larger than its SEM says;
-- Phi: a resolved, monotone offset at d/dx <= 8 in the water case: +0.006 (200 grains) to
-  +0.010 (120 grains) above d/dx = 12-16, none in the viscous case;
-- size: the 120-grain cell gives mu ~0.02-0.03 above the 200-grain cell in the water case.
+- mu: no trend with d/dx above the noise in any series (200 grains, water: 0.279, 0.292,
+  0.289, 0.282 in the first run; 0.291, 0.289, 0.292, 0.293 in the second; SEM ~0.009);
+- Phi, water case: higher at d/dx <= 8 than at 12-16 by +0.006 ... +0.010 (first run) and
+  +0.003 ... +0.005 (second); viscous case: no trend, but jumps of up to 0.01 between
+  neighbouring levels with SEMs of 0.0005, i.e. the run-to-run scatter of a 3-strain run is
+  3-10x its block-averaged SEM, for mu as for Phi;
+- size: the 120-grain cell gives mu ~0.01-0.03 above the 200-grain cell in the water case.
 
-So d/dx = 8 (the cheapest level whose mu and Im errors lie within the statistical scatter;
-Phi biased by <= +0.01 in the inertial regime, about the campaign's tolerance on Phi_c), 200
-grains in a cell 10 d long (the 120-grain cell biases mu), 3 strains averaged after a
-1-strain transient. d/dx = 12 would cost ~3x the campaign's time. Mach 0.03 (fluid): at 0.05
-the water case at d/dx = 16 trips the density guard; see ``config/convergence.yaml``.
+So d/dx = 8: the cheapest level whose mu error lies within the scatter; its Phi offset in the
+inertial regime (<= +0.01) is of the order of that scatter but above the fitted Phi_c's
+error (0.0024); d/dx = 12 would remove it at ~3x the campaign's cost. 200 grains in a cell
+10 d long (the 120-grain cell biases mu), 3 strains averaged after a 1-strain transient.
+Mach 0.03 (fluid): at 0.05 the water case at d/dx = 16 trips the density guard.
 """
 from __future__ import annotations
 
