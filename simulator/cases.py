@@ -44,9 +44,6 @@ from simulator.scenes.config import described
 ETA_WATER = 1.0e-3  # Pa s, the paper's eta_w
 RHO_WATER = 1000.0  # kg m-3
 
-
-
-
 DRIVES = ("rough_top", "fluid_boundary")
 
 

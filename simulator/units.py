@@ -75,6 +75,14 @@ def _positive(name: str, value: float) -> float:
     return v
 
 
+def _non_negative(name: str, value: float, what: str) -> float:
+    """``value`` as a float, refused unless finite and >= 0 (``what`` names the quantity)."""
+    v = float(value)
+    if not (math.isfinite(v) and v >= 0.0):
+        raise ValueError(f"{name}={value!r} must be a finite {what} >= 0")
+    return v
+
+
 def _fluid_inputs(d_si, d_over_dx, nu_si, rho_si) -> tuple[float, float, float, float]:
     """The four inputs every fluid lattice starts from, each a finite number > 0."""
     return (_positive("d_si", d_si), _positive("d_over_dx", d_over_dx),
@@ -205,12 +213,10 @@ def fluid_lattice(*, d_si: float, d_over_dx: float, nu_si: float, rho_si: float,
     tau - 1/2 = 3 nu Ma_max c_s / (u_max dx), the message gives the resolution that fixes it.
     """
     d_si, d_over_dx, nu_si, rho_si = _fluid_inputs(d_si, d_over_dx, nu_si, rho_si)
-    u_max_si = float(u_max_si)
-    if not (math.isfinite(u_max_si) and u_max_si >= 0.0):
-        raise ValueError(f"u_max_si={u_max_si!r} must be a finite speed >= 0")
-    gamma_dot_si = float(gamma_dot_si)
-    if not (math.isfinite(gamma_dot_si) and gamma_dot_si >= 0.0):
-        raise ValueError(f"gamma_dot_si={gamma_dot_si!r} must be a finite shear rate >= 0")
+    u_max_si = _non_negative("u_max_si", u_max_si, "speed")
+    gamma_dot_si = _non_negative("gamma_dot_si", gamma_dot_si, "shear rate")
+    u_solid_max_si = _non_negative("u_solid_max_si", u_solid_max_si, "speed")
+    stress_si = _non_negative("stress_si", stress_si, "stress")
     dx = d_si / d_over_dx
     dt_tau_max = (window.tau_max - 0.5) * dx**2 / (3.0 * nu_si)
     dt = dt_tau_max
@@ -221,14 +227,8 @@ def fluid_lattice(*, d_si: float, d_over_dx: float, nu_si: float, rho_si: float,
         # rho nu_lu gamma_dot_lu / (rho c_s^2) = 3 nu dt^2 gamma_dot / dx^2, is what pore flow
         # amplifies into density excursions in a dense packing (squeezed one-node gaps).
         dt = min(dt, math.sqrt(window.viscous_stress_max * dx**2 / (3.0 * nu_si * gamma_dot_si)))
-    u_solid_max_si = float(u_solid_max_si)
-    if not (math.isfinite(u_solid_max_si) and u_solid_max_si >= 0.0):
-        raise ValueError(f"u_solid_max_si={u_solid_max_si!r} must be a finite speed >= 0")
     if u_solid_max_si > 0.0:
         dt = min(dt, window.solid_mach_max * CS_LU * dx / u_solid_max_si)
-    stress_si = float(stress_si)
-    if not (math.isfinite(stress_si) and stress_si >= 0.0):
-        raise ValueError(f"stress_si={stress_si!r} must be a finite stress >= 0")
     dt_stress = math.inf
     if stress_si > 0.0:
         # sigma / (rho c_s^2) <= beta with c_s = dx / (sqrt(3) dt)
