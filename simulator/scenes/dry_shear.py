@@ -88,12 +88,15 @@ def build(cfg: Config):
     return cell, s, steps
 
 
-def sample(s: DEMSystem, d_mean: float, rho_s: float, layers: int) -> dict:
-    """All granular diagnostics of one snapshot (names of DATA.md where they exist)."""
+def sample(s: DEMSystem, d_mean: float, rho_s: float, layers: int,
+           contacts: ct.ContactSet | None = None) -> dict:
+    """All granular diagnostics of one snapshot (names of DATA.md where they exist).
+
+    ``contacts``: the snapshot's contact list, if the caller has it already."""
     p = s.particles
     y_b, y_t = packing.wall_surfaces(p, s.wall.y, rough_top=int(s.wall.params[3]) == wl.ROUGH)
     cv = packing.control_volume(y_b, y_t, d_mean, s.length_x, layers)
-    c = ct.contact_list(p, s.neighbours, s.law, s.length_x)
+    c = ct.contact_list(p, s.neighbours, s.law, s.length_x) if contacts is None else contacts
     yc, u = profile.velocity_profile(p, profile.slice_edges(cv, d_mean))
     gdot, u0, r2 = profile.fit_shear_rate(yc, u)
     sig = stress.contact_stress(c, p, cv)

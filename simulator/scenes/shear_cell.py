@@ -265,8 +265,10 @@ def control_volume(case: Case, s: coupled.CoupledState) -> packing.ControlVolume
 
 
 def sample(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState) -> dict:
+    """The measurements and the stability records (:func:`health`) of one snapshot."""
     ph, nm = cell.case.physical, cell.case.numerics
-    row = dry_shear.sample(s.dem, ph.d_mean, ph.rho_s, nm.excluded_layers)
+    contacts = ct.contact_list(s.dem.particles, s.dem.neighbours, s.dem.law, s.dem.length_x)
+    row = dry_shear.sample(s.dem, ph.d_mean, ph.rho_s, nm.excluded_layers, contacts)
     cv = control_volume(cell.case, s)
     # The profile on a fixed number of slices of the (moving) control volume, so that samples
     # can be averaged: the homogeneity test uses the mean profile of the steady window.
@@ -277,10 +279,12 @@ def sample(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState) -> dict:
     row["Iv"] = iv
     row["St"] = row["I"] ** 2 / iv if iv > 0 else math.nan
     row["wall_height"] = float(s.dem.wall.y)
+    row.update(health(cell, c, s, contacts))
     return row
 
 
-def health(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState) -> dict:
+def health(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState,
+           contacts: ct.ContactSet | None = None) -> dict:
     """The stability records of one snapshot (:data:`MONITOR`): one pass over the lattice and
     one over the contacts, taken with each sample (every ``sample_strain``), never per step.
     Extremes between two samples are not seen; the guards of :func:`coupled.advance` still
@@ -290,7 +294,8 @@ def health(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState) -> dict:
     free = p.free
     _, vel, _ = coupled.lattice_view(c.units, p)
     speed = np.hypot(vel[free, 0], vel[free, 1]) / units.CS_LU
-    contacts = ct.contact_list(p, s.dem.neighbours, s.dem.law, s.dem.length_x)
+    if contacts is None:
+        contacts = ct.contact_list(p, s.dem.neighbours, s.dem.law, s.dem.length_x)
     overlap = contacts.overlap.max() if contacts.n else 0.0
     if int(s.dem.wall.params[3]) == wl.PLANE:  # the flat wall's contacts are not pairs
         overlap = max(overlap, float(np.max(p.pos[free, 1] + p.radius[free] - s.dem.wall.y,
@@ -301,8 +306,8 @@ def health(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState) -> dict:
 
 
 def planned_solid_mach(cell: Cell) -> float:
-    """Mach number of the fastest planned solid, the glued wall layers at gamma_dot h/2
-    (what :func:`plan_lattice` holds to :data:`simulator.units.SOLID_MACH_MAX`)."""
+    """Mach number of the glued wall layers at gamma_dot h/2 (:func:`plan_lattice` holds
+    gamma_dot (h/2 + SOLID_SPEED_MARGIN_D d) to :data:`simulator.units.SOLID_MACH_MAX`)."""
     u = cell.case.physical.gamma_dot * cell.drive.y_ref_si
     return cell.lattice.units.velocity_lu(u) / units.CS_LU
 
@@ -370,7 +375,6 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=print) -
             c = cell.drive.apply(c, s, s.step * strain_per_step)
             s = coupled.advance(c, s, cell.steps_per_sample)
             row = sample(cell, c, s)
-            row.update(health(cell, c, s))
             row["strain"] = s.step * strain_per_step
             row["time"] = s.step * dt
             rows.append(row)
