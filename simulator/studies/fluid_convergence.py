@@ -84,8 +84,10 @@ def sangani_acrivos(c: float) -> float:
     return 4 * np.pi / (-0.5 * np.log(c) - 0.738 + c - 0.887 * c**2 + 2.039 * c**3)
 
 
-def drag(d: int, tau: float = 1.0) -> float:
-    """Relative error of the drag coefficient of a fixed disk (d nodes) in a 4d periodic box."""
+def steady_drag(d: int, tau: float = 1.0):
+    """(drag (2,), body force g N_fluid, mu U, c) of a fixed disk (d nodes) centred in a 4d
+    periodic box under a body force, in steady state (lattice units; U the superficial
+    velocity, c the solid fraction of the hydrodynamic disk)."""
     L = 4 * d
     grains = MovingGrains.build([[L / 2, L / 2]], [d / 2], L, L)
     rel = Relaxation.mrt(tau)
@@ -94,15 +96,23 @@ def drag(d: int, tau: float = 1.0) -> float:
     fluid = Fluid(rel, boundaries=make_boundaries() + (grains,), force_lu=(g, 0.0))
     state = FluidState.uniform(L, L)
     c = np.pi * grains.mapping.r_h[0] ** 2 / L**2
-    # the mean flow relaxes as exp(-t / t_r); 10 t_r leaves e^-10 of the drag
+    # the mean flow relaxes as exp(-t / t_r), t_r = L^2 / (K nu) with K the drag coefficient;
+    # 10 t_r leaves a transient of e^-10 ~ 5e-5 of the drag
     t_r = L**2 / (sangani_acrivos(c) * nu)
     for _ in range(int(10 * t_r)):
         state = step(fluid, state)
-    force = hydrodynamic_forces(grains)[0][0, 0]
+    force = hydrodynamic_forces(grains)[0][0]
     ux, _ = fields.velocity(pre_collision(fluid, state), fluid.force_lu)
     mask = grains.mapping.fluid_mask()
     u_sup = ux[mask].sum() / L**2
-    return float(abs(force / (nu * u_sup) / (1 - c) / sangani_acrivos(c) - 1))
+    return force, g * mask.sum(), nu * u_sup, c
+
+
+def drag(d: int, tau: float = 1.0) -> float:
+    """Relative error of the drag coefficient F / (mu U) / (1 - c) of :func:`steady_drag`
+    against Sangani & Acrivos."""
+    force, _, mu_u, c = steady_drag(d, tau)
+    return float(abs(force[0] / mu_u / (1 - c) / sangani_acrivos(c) - 1))
 
 
 BENCHMARKS = {"taylor_green": taylor_green, "poiseuille": poiseuille, "drag": drag}

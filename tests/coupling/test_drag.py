@@ -18,41 +18,12 @@ Measured here (tau = 1, MRT with Lambda = 3/16, gap = 1 node, L = 4 d):
      16    7.0       13.55            13.38           +1.2 %
      32   15.0       14.51            14.36           +1.0 %   (70 000 steps, not run here)
 """
-import numpy as np
 import pytest
 
-from simulator.coupling.exchange import MovingGrains, hydrodynamic_forces
-from simulator.lbm import fields
-from simulator.lbm.boundaries import make_boundaries
-from simulator.lbm.collision import Relaxation
-from simulator.lbm.solver import Fluid, FluidState, pre_collision, step
+from simulator.studies.fluid_convergence import sangani_acrivos, steady_drag
 
-
-def sangani_acrivos(c):
-    return 4 * np.pi / (-0.5 * np.log(c) - 0.738 + c - 0.887 * c**2 + 2.039 * c**3)
-
-
-def steady_drag(d, tau=1.0):
-    L = 4 * d
-    grains = MovingGrains.build([[L / 2, L / 2]], [d / 2], L, L)
-    relaxation = Relaxation.mrt(tau)
-    nu = relaxation.nu_lu
-    g = 1e-6 * (8 / d) ** 2  # keeps U ~ 1e-3: Stokes regime (Re = U d / nu ~ 0.01), low Mach
-    fluid = Fluid(relaxation, boundaries=make_boundaries() + (grains,), force_lu=(g, 0.0))
-    state = FluidState.at_equilibrium(np.ones((L, L)), np.zeros((L, L)), np.zeros((L, L)))
-    r_h = grains.mapping.r_h[0]
-    c = np.pi * r_h**2 / L**2
-    # The mean flow relaxes as exp(-t / t_r), t_r = L^2 (1 - c) / (K nu) with K the drag
-    # coefficient; 10 t_r leaves a transient of e^-10 ~ 5e-5 of the drag.
-    t_r = L**2 * (1 - c) / (sangani_acrivos(c) * (1 - c) * nu)
-    for _ in range(int(10 * t_r)):
-        state = step(fluid, state)
-    drag = hydrodynamic_forces(grains)[0][0]
-    n_fluid = grains.mapping.fluid_mask().sum()
-    fi = pre_collision(fluid, state)
-    ux, _ = fields.velocity(fi, fluid.force_lu)
-    u_sup = ux[grains.mapping.fluid_mask()].sum() / L**2
-    return drag, g * n_fluid, nu * u_sup, c
+# The set-up (body force g keeping U ~ 1e-3, 10 relaxation times L^2 / (K nu)) is the
+# convergence study's, simulator.studies.fluid_convergence.steady_drag.
 
 
 @pytest.mark.parametrize("d", [8, 16])
