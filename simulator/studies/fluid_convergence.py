@@ -65,18 +65,27 @@ def taylor_green(n: int, tau: float = 0.8, u0: float | None = None) -> float:
     return float(abs(rate / (4 * nu * k * k) - 1))
 
 
-def poiseuille(n: int, tau: float = 0.8, u_max: float = 0.01) -> float:
-    """Largest relative velocity error of body-force Poiseuille flow, n nodes across."""
-    rel = Relaxation.mrt(tau)
-    nu = rel.nu_lu
+def poiseuille_errors(n: int, relaxation: Relaxation, u_max: float = 0.01) -> tuple[float, float]:
+    """(velocity, shear stress) largest relative errors of body-force Poiseuille flow between
+    halfway walls, n nodes across (2 along the flow), after 40 viscous times."""
+    nu = relaxation.nu_lu
     fx = 8 * nu * u_max / n**2
-    fluid = Fluid(rel, make_boundaries("walls"), force_lu=(fx, 0.0))
+    fluid = Fluid(relaxation, make_boundaries("walls"), force_lu=(fx, 0.0))
     # 40 viscous times n^2 / (nu pi^2): the slowest mode has decayed by e^-40
     state = advance(fluid, FluidState.uniform(n, 2), int(40 * n**2 / (nu * np.pi**2)) + 100)
-    ux, _ = fields.velocity(pre_collision(fluid, state), fluid.force_lu)
+    fi = pre_collision(fluid, state)
+    ux, _ = fields.velocity(fi, fluid.force_lu)
     y = np.arange(n) + 0.5
-    exact = fx / (2 * nu) * y * (n - y)
-    return float(np.abs(ux[:, 0] - exact).max() / exact.max())
+    exact = fx / (2 * nu) * y * (n - y)  # walls exactly halfway: y = 0 and y = n
+    _, sxy = fields.viscous_stress(fi, relaxation.s_nu, fluid.force_lu)
+    stress_exact = 0.5 * fx * (n - 2 * y)  # rho nu du/dy
+    return (float(np.abs(ux[:, 0] - exact).max() / exact.max()),
+            float(np.abs(sxy[:, 0] - stress_exact).max() / np.abs(stress_exact).max()))
+
+
+def poiseuille(n: int, tau: float = 0.8, u_max: float = 0.01) -> float:
+    """Largest relative velocity error of body-force Poiseuille flow, n nodes across (MRT)."""
+    return poiseuille_errors(n, Relaxation.mrt(tau), u_max)[0]
 
 
 def sangani_acrivos(c: float) -> float:
