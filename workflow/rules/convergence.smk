@@ -28,7 +28,7 @@ rule convergence_case_file:
         "../scripts/convergence_case_file.py"
 
 
-rule convergence_simulate:
+use rule simulate as convergence_simulate with:
     input:
         rules.convergence_case_file.output,
     output:
@@ -39,18 +39,10 @@ rule convergence_simulate:
         f"{RESULTS}/logs/convergence_simulate/{{variant}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/convergence_simulate/{{variant}}.tsv"
-    threads: config["threads"]
-    resources:
-        runtime=config["resources"]["simulate_runtime_min"],
-        mem_mb=config["resources"]["simulate_mem_mb"],
     params:
         out=lambda w: f"{CONVERGENCE_DIR}/cases/{w.variant}",
         version=simulator.__version__,
         numba_cache=f"{RESULTS}/numba-cache",
-    conda:
-        "../envs/simulator.yaml"
-    script:
-        "../scripts/simulate.py"
 
 
 rule convergence_fluid:
