@@ -21,15 +21,14 @@ BENCHMARKS = {
 
 
 def _outcomes():
-    from simulator.coupling.step import GrainInstabilityError
-    from simulator.lbm.monitor import InstabilityError
+    from simulator.coupling.step import GUARD_ERRORS
     from simulator.runner import CheckpointError
     from simulator.scenes.config import ConfigError
     from simulator.units import StabilityError
 
     # Refused: nothing ran, the input must change. Failed: the run started and was stopped by a
     # monitor. Anything else is a bug and propagates with its traceback.
-    return (ConfigError, StabilityError, CheckpointError), (InstabilityError, GrainInstabilityError)
+    return (ConfigError, StabilityError, CheckpointError), GUARD_ERRORS
 
 
 REFUSED, FAILED = _outcomes()

@@ -59,6 +59,11 @@ class GrainInstabilityError(RuntimeError):
     """A grain's velocity left the window (non-finite or faster than the Mach guard)."""
 
 
+#: What the run-time guards of a coupled run raise (:func:`check`): a run stopped by one is a
+#: failed case with a message, not a crash (cli, shear cell, stability study).
+GUARD_ERRORS = (monitor.InstabilityError, GrainInstabilityError)
+
+
 # --------------------------------------------------------------------------- unit helpers
 def mass_lu(units: LatticeUnits, m_si):
     """Mass per unit depth [kg m-1] -> lattice units, as F/a (F = m a with a = 1 lattice unit)."""

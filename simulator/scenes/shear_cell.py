@@ -392,7 +392,7 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=print) -
                                 checkpoint_every_s=float(os.environ.get(
                                     "SIMULATOR_CHECKPOINT_EVERY_S", CHECKPOINT_EVERY_S)),
                                 fingerprint=fingerprint, resume=resume, progress=bar)
-    except (monitor.InstabilityError, coupled.GrainInstabilityError) as err:
+    except coupled.GUARD_ERRORS as err:
         # Stopped by a guard: keep what the monitor saw up to the last sample (failure.json),
         # so that a stopped run is a record, never a silent hole; then let the caller decide.
         rec = monitor_record(cell, start, latest["rows"], time.perf_counter() - t_run)

@@ -171,9 +171,11 @@ def _finite(values) -> int:
 
 def run_case(sc: StabilityCase, out_dir: str | Path) -> dict:
     """Run one case in ``out_dir`` (the shear cell's files, plus case.yaml) and return its row."""
-    from simulator.coupling.step import GrainInstabilityError
+    from simulator.coupling.step import GUARD_ERRORS, GrainInstabilityError
     from simulator.lbm.monitor import InstabilityError
     from simulator.scenes import shear_cell
+
+    guards = {InstabilityError: "fluid monitor", GrainInstabilityError: "grain-speed guard"}
 
     out_dir = Path(out_dir)
     case = sc.case()
@@ -187,8 +189,8 @@ def run_case(sc: StabilityCase, out_dir: str | Path) -> dict:
     except units.StabilityError as err:
         row.update(status="refused", caught_by="stability window (units)", message=str(err),
                    finite=1)
-    except (InstabilityError, GrainInstabilityError) as err:
-        guard = "fluid monitor" if isinstance(err, InstabilityError) else "grain-speed guard"
+    except GUARD_ERRORS as err:
+        guard = guards.get(type(err), type(err).__name__)
         failure = json.loads((out_dir / "failure.json").read_text())
         row.update(failure["monitor"], status="failed", caught_by=guard, message=str(err))
         row["finite"] = _finite(failure["monitor"].values())
