@@ -30,6 +30,7 @@ import pandas as pd
 import xarray as xr
 from scipy.optimize import brentq
 
+from simulator.analysis.rheology import visco_inertial_number
 from simulator.diagnostics import steady
 
 QUANTITIES = ("mu", "phi", "Im")
@@ -58,17 +59,14 @@ def variants(spec: dict) -> dict[str, dict]:
     return out
 
 
-def _im(i, iv):
-    return np.sqrt(np.asarray(i) ** 2 + ALPHA_V * np.asarray(iv))
-
-
 def window_statistics(timeseries: xr.Dataset, start_strain: float) -> dict[str, dict]:
     """{"long": {q: (mean, sem)}, "short": ...} over the steady window from ``start_strain``
     (long) and over its first half (short)."""
     strain = timeseries["strain"].values
     idx = np.flatnonzero(strain >= start_strain - 1e-12)
     series = {"mu": timeseries["mu"].values, "phi": timeseries["phi"].values,
-              "Im": _im(timeseries["I"].values, timeseries["Iv"].values)}
+              "Im": visco_inertial_number(timeseries["I"].values, timeseries["Iv"].values,
+                                          ALPHA_V)}
     windows = {"long": idx, "short": idx[: max(idx.size // 2, 1)]}
     out = {}
     for name, w in windows.items():
