@@ -5,8 +5,6 @@ sound speed in SI) at sigma_s / (rho c_s^2) = 0.18 ... 0.80 was stopped by the d
 after 5000-14000 steps. Reproduced here at small size (60 grains, d/dx = 6): 10 eta_w at
 0.28 s-1 and 120 Pa, planned without the bound (ratio 1.0), is caught by the grain guard
 within ~700 steps; with it (dt 7.5x smaller) the same case runs with |rho - 1| ~ 1 %."""
-import dataclasses
-
 import pytest
 
 from simulator import units
@@ -31,14 +29,7 @@ def test_the_bound_sets_the_time_step():
     assert _ratio(lat) == pytest.approx(units.CONFINING_STRESS_MAX)
 
 
-def test_without_the_bound_the_case_is_caught_by_a_guard(tmp_path, monkeypatch):
-    planned = units.fluid_lattice
-
-    def unbounded(**kw):
-        kw["window"] = dataclasses.replace(kw["window"], confining_stress_max=1e9)
-        return planned(**kw)
-
-    monkeypatch.setattr(shear_cell.units, "fluid_lattice", unbounded)
+def test_without_the_bound_the_case_is_caught_by_a_guard(tmp_path, without_stress_bound):
     lat, *_ = shear_cell.plan_lattice(CASE, shear_cell.estimated_column_height(CASE))
     assert _ratio(lat) > 0.5
     with pytest.raises((InstabilityError, GrainInstabilityError), match="exceeds"):

@@ -1,7 +1,6 @@
 """The stability study: its table on tiny cases, and each instability it met, caught with a
 clear message at small size (the guards' own unit tests are listed in
 workflow/report/stability.rst and not repeated here)."""
-import dataclasses
 import json
 import re
 
@@ -82,20 +81,6 @@ def test_energy_balance_is_one_for_a_homogeneous_steady_shear():
     # D = (9.5 + 0.5 + 1) * 2 * 0.02, P = (10 + 1) * 1 * 0.04: the same power
     assert st.energy_balance(summary, gamma_dot_imposed=1.0) == pytest.approx(1.0)
     assert st.energy_balance({**summary, "gamma_dot": 1.0}, 1.0) == pytest.approx(0.5)  # slip
-
-
-@pytest.fixture
-def without_stress_bound(monkeypatch):
-    """Plan lattices without the confining-stress bound (units.CONFINING_STRESS_MAX), added
-    after this study: it shrinks dt at sigma_s/(rho c_s^2) > 0.05 and so also keeps these
-    cases in the window; the tests reproduce the instabilities the other bounds address."""
-    planned = units.fluid_lattice
-
-    def unbounded(**kw):
-        kw["window"] = dataclasses.replace(kw["window"], confining_stress_max=1e9)
-        return planned(**kw)
-
-    monkeypatch.setattr(shear_cell.units, "fluid_lattice", unbounded)
 
 
 def test_rough_top_at_tau_06_without_the_solid_speed_margin_is_stopped_by_the_monitor(
