@@ -121,8 +121,14 @@ class Progress:
 def run_steps(state, advance: Callable[[Any, int], Any], n_steps: int, *, chunk: int,
               checkpoint_path: str | Path | None = None, checkpoint_every_s: float = 300.0,
               fingerprint: str = "", resume: bool = False, progress: Progress | None = None,
-              on_chunk: Callable[[Any, int], None] | None = None):
+              on_chunk: Callable[[Any, int], None] | None = None,
+              until: Callable[[Any], bool] | None = None):
     """Advance ``state`` by ``n_steps`` in chunks of ``chunk`` steps; returns the final state.
+
+    ``until(state)``, asked after every chunk, ends the run early when it returns True (a run
+    whose length is decided by what it measures, e.g. a steady state reached before the most
+    it may take); it must depend on the state alone, so that a resumed run stops where an
+    uninterrupted one does.
 
     ``on_chunk(state, steps_done)`` is called after every chunk (sampling, monitors): it must not
     modify the state, so that chunking and resuming leave the result unchanged. With ``resume``,
@@ -149,6 +155,8 @@ def run_steps(state, advance: Callable[[Any, int], Any], n_steps: int, *, chunk:
         if checkpoint_path is not None and time.perf_counter() - last_save >= checkpoint_every_s:
             save_checkpoint(checkpoint_path, Checkpoint(done, state, fingerprint))
             last_save = time.perf_counter()
+        if until is not None and until(state):
+            break
     if progress is not None:
         progress(done, force=True)
     return state

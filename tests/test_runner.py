@@ -80,3 +80,19 @@ def test_progress_line_reports_steps_unit_rate_and_eta():
     assert "step 50/100 (50.0 %)" in line and "strain 0.5" in line
     assert "MLUPS" in line and "ETA" in line
     assert runner.format_eta(3725) == "1:02:05"
+
+
+def test_until_ends_the_run_early_and_a_resumed_run_stops_at_the_same_step(tmp_path):
+    # The stopping rule sees only the state: killed and resumed, the run stops where it would
+    # have stopped uninterrupted, well before its most steps.
+    fluid, _ = channel()
+    adv = lambda s, n: advance(fluid, s, n, check_every=50)
+    stop = lambda s: s.step >= 130
+    whole = runner.run_steps(channel()[1], adv, 1000, chunk=20, until=stop)
+    assert whole.step == 140  # the first chunk boundary past 130
+    ck = tmp_path / "checkpoint.pkl"
+    runner.run_steps(channel()[1], adv, 60, chunk=20, checkpoint_path=ck, checkpoint_every_s=0.0,
+                     fingerprint="a")
+    resumed = runner.run_steps(channel()[1], adv, 1000, chunk=20, checkpoint_path=ck,
+                               fingerprint="a", resume=True, until=stop)
+    assert resumed.step == 140 and np.array_equal(resumed.f, whole.f)
