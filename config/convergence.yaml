@@ -16,4 +16,7 @@ sizes:
 # density guard stops it at d/dx = 6 after ~4700 steps at the default 0.1 and at d/dx = 16
 # after ~6400 steps at 0.05 (grains near the moving walls outrun the wall speed the Mach
 # bound is planned for); at 0.03 it runs.
-numerics: {ramp_strain: 0.5, transient_strain: 1.0, averaging_strain: 3.0, mach_max: 0.03}
+# max_strain = the planned 4.5: every level runs the same strain (the study compares levels, not
+# run lengths; the campaign's cases go on until steady, up to Numerics.max_strain).
+numerics: {ramp_strain: 0.5, transient_strain: 1.0, averaging_strain: 3.0, max_strain: 4.5,
+           mach_max: 0.03}

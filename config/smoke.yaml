@@ -13,6 +13,7 @@ numerics:
   averaging_strain: 0.6
   transient_strain: 0.2
   ramp_strain: 0.2
+  max_strain: 1.5        # a tiny chain test: at most half a strain past the planned 1.0
   mach_max: 0.1          # tiny cells test the chain; the campaign's 0.03 comes from the convergence study
 resources:
   simulate_runtime_min: 10

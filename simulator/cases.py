@@ -102,6 +102,10 @@ class Numerics:
     ramp_strain: float = described(0.5, "strain over which the imposed shear rate ramps from zero")
     transient_strain: float = described(1.0, "strain discarded at least before steady-state detection")
     averaging_strain: float = described(3.0, "strain averaged over in steady state")
+    max_strain: float = described(12.0, "the most strain a case may run: past ramp + transient "
+                                  "+ averaging it goes on, half a strain at a time, until its "
+                                  "steady-state test passes (a viscous packing dilates slowly: "
+                                  "the pore fluid must flow in through the bed)")
     sample_strain: float = described(0.02, "strain between two samples of the time series")
     excluded_layers: int = described(5, "grain layers next to each wall left out of the control volume")
     drive: str = described("rough_top", "how the shear reaches the grains: 'rough_top' (a rough "
@@ -127,12 +131,20 @@ class Numerics:
         for name in ("ramp_strain", "transient_strain"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"key {name!r} must be >= 0, got {getattr(self, name)!r}")
+        if not self.max_strain >= self.planned_strain:
+            raise ValueError(f"key 'max_strain' = {self.max_strain!r} is below ramp + transient + "
+                             f"averaging = {self.planned_strain:g}: raise it or shorten those")
         units.StabilityWindow(self.tau_min, self.tau_max, self.mach_max)  # validates the bounds
         if self.gap_lu < GAP_MIN_LU:
             raise ValueError(
                 f"key 'gap_d' = {self.gap_d:g} is {self.gap_lu:.3g} lattice spacings at d_over_dx = "
                 f"{self.d_over_dx:g}, below the {GAP_MIN_LU:.4f} that keeps a fluid node between "
                 f"touching grains: use gap_d >= {GAP_MIN_LU / self.d_over_dx:.4g} or a finer lattice")
+
+    @property
+    def planned_strain(self) -> float:
+        """The shortest run: ramp, transient and one averaging window."""
+        return self.ramp_strain + self.transient_strain + self.averaging_strain
 
     @property
     def gap_lu(self) -> float:

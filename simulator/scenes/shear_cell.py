@@ -34,8 +34,30 @@ Measurements (every ``sample_strain``, in the control volume that leaves out
 :func:`simulator.scenes.dry_shear.sample` (Phi, contact and kinetic stresses, mu, the velocity
 profile fit, anisotropies, Z), the fluid's viscous shear stress, the top-wall height. sigma_n is
 the measured contact normal stress (sigma_s plus the lift correction sigma_L); I, Iv, St use the
-measured gamma_dot and sigma_n. Steady state: :func:`simulator.diagnostics.steady.steady_start`
-on mu and Phi after the ramp and transient; statistics over the window with block-averaged sem.
+measured gamma_dot and sigma_n, and the pore pressure (:func:`fluid_measures`). Steady state:
+:func:`steady_window` (:func:`simulator.diagnostics.steady.steady_start` on mu, Phi, sigma_n and
+the wall height after the ramp and transient, over at least ``averaging_strain``); the run goes
+on past the planned length, half a strain at a time, until it passes or ``max_strain`` is run
+(then flagged ``steady = 0``); statistics over the window with block-averaged sem.
+
+Why the run length is decided by the run (pore-pressure feedback). The packing is compacted dry
+(Phi ~ 0.83) and must dilate when sheared; the fluid that fills the new pore space has to flow in
+through the bed, whose permeability is set by the gap between hydrodynamic disks (``gap_d``).
+Until it has, the pore fluid is in suction, the skeleton carries sigma_s plus that suction, and
+shear concentrates at the top of the column. Measured on eta_f = 0.5 Pa s, 2.2 s-1, 50 Pa
+(``tests/scenes/test_shear_cell.py`` shows the suction on a small cell): over strains 2-3 the
+fluid pressure in the bed was 2.5 sigma_s below the clear fluid, the contact sigma_yy 3-4
+sigma_s, and the grains from 1 to 16 d rode with the bottom wall (-11 gamma_dot d) while the top
+four layers sheared; the column rose from 22.3 d to 23.1 d in 3 strains and 23.75 d by strain
+20, where the suction had fallen to ~0.5 sigma_s. Started instead from a dry pre-shear at I =
+0.21 (Phi ~ 0.70), the same case compacted, its bed fluid in overpressure (0.7 sigma_s), from
+27.8 d to 25.9 d in 26 strains without meeting the first run. The time to drain scales like
+the viscous number eta_f gamma_dot / sigma_s (times (h/d)^2 d^2/k): 4.5 strains, the length
+of the fixed runs this replaces, left the 35 cases with eta_f gamma_dot / sigma_s > 2e-3 of
+the default campaign at sigma_n = 1.2-14 sigma_s and gamma_dot in the control volume at 5-95 %
+of the imposed one, so that their (Im, mu, Phi) were transients at Iv <= 0.01 whatever the
+imposed Iv. ``max_strain`` bounds the cost; a case that does not drain within it is flagged,
+and the fits leave it out.
 """
 from __future__ import annotations
 
@@ -69,6 +91,8 @@ FLUID_QUANTITIES = {
     "Iv": ("1", "viscous number eta_f gamma_dot / sigma_n"),
     "St": ("1", "Stokes number I^2 / Iv"),
     "wall_height": ("m", "height of the top wall"),
+    "pore_pressure": ("Pa", "mean fluid pressure in the control volume minus that of the clear "
+                      "fluid above the top wall (suction of a dilating packing, < 0)"),
 }
 QUANTITIES = {**dry_shear.QUANTITIES, **FLUID_QUANTITIES}
 #: name -> (units, long_name) of the stability records taken with every sample (timeseries.nc;
@@ -128,7 +152,8 @@ class Cell:
     lattice: units.FluidLattice
     shape: tuple[int, int]
     steps_per_sample: int
-    n_samples: int
+    n_samples: int  # the most samples (max_strain); the run stops earlier once steady
+    planned_samples: int  # ramp + transient + averaging: the steady test starts here
     compaction_steps: int
     n_slices: int  # slices of the control volume for the velocity profile (about one d each)
 
@@ -204,13 +229,13 @@ def build(case: Case, progress=None) -> Cell:
     c, s = coupled.build(fluid, FluidState.uniform(ny, nx), lat.units, dem.particles, law,
                          gap_lu=nm.gap_lu, wall=dem.wall)
     drive = CouetteDrive(ph.gamma_dot, height, nm.ramp_strain, 0.5 * float(dem.wall.y))
-    total = nm.ramp_strain + nm.transient_strain + nm.averaging_strain
     steps_per_sample = max(1, int(round(nm.sample_strain / (ph.gamma_dot * lat.units.dt_si))))
-    n_samples = max(1, int(math.ceil(total / nm.sample_strain)))
+    planned = max(1, int(math.ceil(nm.planned_strain / nm.sample_strain)))
+    n_samples = max(planned, int(math.ceil(nm.max_strain / nm.sample_strain)))
     cv = control_volume(case, s)
     n_slices = max(int(round((cv.y1 - cv.y0) / ph.d_mean)), 3)
-    return Cell(case, c, s, drive, lat, (ny, nx), steps_per_sample, n_samples, compaction_steps,
-                n_slices)
+    return Cell(case, c, s, drive, lat, (ny, nx), steps_per_sample, n_samples, planned,
+                compaction_steps, n_slices)
 
 
 def check(case: Case) -> str:
@@ -230,9 +255,10 @@ def check(case: Case) -> str:
     law = ct.PairLaw(nm.stiffness_ratio * ph.sigma_s, nm.restitution, nm.mu_s)
     t_c = ct.contact_duration(law.kn_si, 0.5 * mass, nm.restitution)
     n_sub = max(1, math.ceil(dt / (DEFAULT_DT_FRACTION * t_c)))
-    strain = nm.ramp_strain + nm.transient_strain + nm.averaging_strain
+    strain = nm.planned_strain
     steps = int(math.ceil(strain / (ph.gamma_dot * dt)))
     cost = nx * ny * steps / (COUPLED_MLUPS * 1e6)
+    most = cost * nm.max_strain / strain
     return "\n".join([
         f"shear_cell {case.key}: {nm.n_grains} grains, d/dx = {nm.d_over_dx:g}, cell "
         f"{nm.length_x_d:g} d long, fluid {height:.4g} m high (column ~"
@@ -241,20 +267,35 @@ def check(case: Case) -> str:
         f"{lat.tau:.4f}, Mach = {lat.mach:.4f}",
         "margins: " + ", ".join(f"{k} = {v:.4g}" for k, v in lat.margins.items()),
         f"DEM: ~{n_sub} sub-steps per lattice step (t_c = {t_c:.4g} s of two mean grains)",
-        f"run: {strain:g} strain = {steps} lattice steps; estimated cost ~{cost:.3g} s on one "
-        f"core at {COUPLED_MLUPS:g} coupled MLUPS (DEM included)"])
+        f"run: {strain:g} strain = {steps} lattice steps (longer, up to {nm.max_strain:g} strain, "
+        f"until steady); estimated cost ~{cost:.3g} s (at most ~{most:.3g} s) on one core at "
+        f"{COUPLED_MLUPS:g} coupled MLUPS (DEM included)"])
 
 
-def fluid_shear_stress(c: coupled.Coupling, s: coupled.CoupledState, cv: packing.ControlVolume) -> float:
-    """Mean viscous shear stress of the fluid nodes in the control volume [Pa]."""
+def fluid_measures(c: coupled.Coupling, s: coupled.CoupledState, cv: packing.ControlVolume,
+                   clear_from_si: float) -> tuple[float, float]:
+    """(mean viscous shear stress of the fluid nodes in the control volume, pore pressure) [Pa].
+
+    Pore pressure: the mean fluid pressure c_s^2 rho in the control volume minus that of the
+    clear fluid above ``clear_from_si`` (a diameter above the top wall). A packing that must
+    dilate draws the fluid in through the bed; the suction that drives this Darcy flow loads
+    the grain skeleton (sigma_n = sigma_s - pore pressure, about), so it stays ~0 only once
+    the column has stopped dilating or compacting. NaN if no clear fluid is left above."""
     fi = fields.streamed(s.fluid.f, s.fluid.nx)  # the halo was filled by the last step
     _, sxy = fields.viscous_stress(fi, c.fluid.relaxation.s_nu)
+    p = fields.pressure(fi)
     ny = fi.shape[1]
     y = (np.arange(ny) + 0.5) * c.units.dx_si
+    mask = s.grains.mapping.fluid_mask()
     rows = cv.contains(y)
-    mask = s.grains.mapping.fluid_mask()[rows]
-    values = sxy[rows][mask]
-    return float(c.units.stress_si(values.mean())) if values.size else float("nan")
+    inside = mask[rows]
+    clear = mask[y > clear_from_si]
+    tau = float(c.units.stress_si(sxy[rows][inside].mean())) if inside.any() else float("nan")
+    if inside.any() and clear.any():
+        pore = float(c.units.stress_si(p[rows][inside].mean() - p[y > clear_from_si][clear].mean()))
+    else:
+        pore = float("nan")
+    return tau, pore
 
 
 def control_volume(case: Case, s: coupled.CoupledState) -> packing.ControlVolume:
@@ -274,7 +315,8 @@ def sample(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState) -> dict:
     # can be averaged: the homogeneity test uses the mean profile of the steady window.
     edges = np.linspace(cv.y0, cv.y1, cell.n_slices + 1)
     _, row["profile_u"] = profile.velocity_profile(s.dem.particles, edges)
-    row["sigma_fluid_xy"] = fluid_shear_stress(c, s, cv)
+    row["sigma_fluid_xy"], row["pore_pressure"] = fluid_measures(
+        c, s, cv, float(s.dem.wall.y) + ph.d_mean)
     iv = ph.eta_f * abs(row["gamma_dot"]) / row["sigma_n"] if row["sigma_n"] > 0 else math.nan
     row["Iv"] = iv
     row["St"] = row["I"] ** 2 / iv if iv > 0 else math.nan
@@ -385,13 +427,24 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=print) -
     bar = runner.Progress(case.key, cell.n_samples, unit="strain",
                           unit_per_step=cell.steps_per_sample * strain_per_step,
                           nodes=nx * ny * cell.steps_per_sample)
+    check_every = max(1, int(round(STEADY_CHECK_STRAIN / case.numerics.sample_strain)))
+
+    def steady_now(p: Progressing) -> bool:
+        """Past the planned length, every STEADY_CHECK_STRAIN: has the steady test passed?"""
+        n = len(p.rows)
+        if n < cell.planned_samples or (n - cell.planned_samples) % check_every:
+            return False
+        ts = {k: np.array([r[k] for r in p.rows]) for k in ("strain", *STEADY_SERIES)}
+        return steady_window(ts, case) is not None
+
     t_run = time.perf_counter()
     try:
         done = runner.run_steps(Progressing(cell.coupling, cell.state, ()), advance,
                                 cell.n_samples, chunk=1, checkpoint_path=out_dir / "checkpoint.pkl",
                                 checkpoint_every_s=float(os.environ.get(
                                     "SIMULATOR_CHECKPOINT_EVERY_S", CHECKPOINT_EVERY_S)),
-                                fingerprint=fingerprint, resume=resume, progress=bar)
+                                fingerprint=fingerprint, resume=resume, progress=bar,
+                                until=steady_now)
     except coupled.GUARD_ERRORS as err:
         # Stopped by a guard: keep what the monitor saw up to the last sample (failure.json),
         # so that a stopped run is a record, never a silent hole; then let the caller decide.
@@ -449,15 +502,43 @@ def case_attrs(case: Case) -> dict:
 HOMOGENEITY_R2 = 0.95
 
 
+#: the series whose steadiness the steady-state test checks: the granular state (mu, Phi), the
+#: load on the skeleton (sigma_n: it carries the pore suction of a dilating packing) and the
+#: column height (it keeps rising while the packing dilates, also outside the control volume)
+STEADY_SERIES = ("mu", "phi", "sigma_n", "wall_height")
+#: strain between two steady tests once the planned length is run
+STEADY_CHECK_STRAIN = 0.5
+
+
+def steady_window(ts: dict, case: Case) -> int | None:
+    """First sample of the steady window, or None: after ramp + transient, the earliest start
+    from which every series of :data:`STEADY_SERIES` passes
+    :func:`simulator.diagnostics.steady.steady_start` (halves of the window agree within their
+    block-averaged errors), provided the window spans at least ``averaging_strain``."""
+    nm = case.numerics
+    strain = np.asarray(ts["strain"])
+    after = np.flatnonzero(strain >= nm.ramp_strain + nm.transient_strain)
+    if after.size == 0:
+        return None
+    first = int(after[0])
+    i0 = steady.steady_start([np.asarray(ts[k])[first:] for k in STEADY_SERIES])
+    if i0 is None:
+        return None
+    start = first + i0
+    span = strain[-1] - strain[start] + nm.sample_strain  # samples are sample_strain apart ...
+    return start if span >= nm.averaging_strain - 0.5 * nm.sample_strain else None  # ... about
+
+
 def steady_dataset(ts: dict, case: Case, costs: dict) -> tuple[xr.Dataset, dict]:
-    """Means, _std, _sem over the steady window (after ramp + transient); flags not steady or
-    not homogeneous (time-averaged profile R2 < HOMOGENEITY_R2)."""
+    """Means, _std, _sem over the steady window (:func:`steady_window`; the last half of the
+    record if there is none, flagged not steady); flags not homogeneous (time-averaged profile
+    R2 < HOMOGENEITY_R2)."""
     nm = case.numerics
     after = np.flatnonzero(ts["strain"] >= nm.ramp_strain + nm.transient_strain)
     first = int(after[0]) if after.size else 0
-    i0 = steady.steady_start([ts["mu"][first:], ts["phi"][first:]])
+    i0 = steady_window(ts, case)
     is_steady = i0 is not None
-    start = first + (i0 if is_steady else (len(ts["mu"]) - first) // 2)
+    start = i0 if is_steady else first + (len(ts["mu"]) - first) // 2
     ds = xr.Dataset(attrs=case_attrs(case))
     summary = {}
     mean_u = np.nanmean(ts["profile_u"][start:], axis=0)

@@ -45,12 +45,13 @@ from simulator.cases import Case, case_from_mapping, write_case_file
 #: The small cell every case starts from (what each case changes is in its own entry). The
 #: fluid Mach bound is the stability window's own (units.MACH_MAX), not the campaign's
 #: accuracy choice (0.03, from the convergence study), so that the cases probe the window's
-#: edges; the gap and the solid bound are the defaults.
+#: edges; the gap and the solid bound are the defaults. Every case runs the same 1.5 strain
+#: (max_strain = the planned length): the study is about the guards, not the steady state.
 BASE = {"physical": {"eta_f": 0.1, "gamma_dot": 1.0, "sigma_s": 50.0, "density_ratio": 2.5,
                      "group": "stability"},
         "numerics": {"n_grains": 120, "length_x_d": 10.0, "d_over_dx": 8.0, "excluded_layers": 2,
                      "ramp_strain": 0.2, "transient_strain": 0.3, "averaging_strain": 1.0,
-                     "sample_strain": 0.05, "mach_max": units.MACH_MAX}}
+                     "sample_strain": 0.05, "max_strain": 1.5, "mach_max": units.MACH_MAX}}
 
 
 @dataclass(frozen=True)

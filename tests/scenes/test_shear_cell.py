@@ -17,7 +17,7 @@ TINY = {"scene": "shear_cell",
         "physical": {"eta_f": 0.1, "gamma_dot": 1.0, "sigma_s": 50.0, "density_ratio": 2.5, "group": "test"},
         "numerics": {"n_grains": 60, "length_x_d": 8.0, "d_over_dx": 6.0, "averaging_strain": 0.6,
                      "transient_strain": 0.2, "ramp_strain": 0.2, "excluded_layers": 2,
-                     "sample_strain": 0.05}}
+                     "sample_strain": 0.05, "max_strain": 1.5}}
 
 
 def write_case(path, **changes):
@@ -128,3 +128,25 @@ def test_the_papers_literal_drive_does_not_shear_the_grains(tmp_path, reference)
     assert abs(float(literal["gamma_dot"])) < 0.05 * 1.0
     assert abs(float(literal["mu"])) < 0.05
     assert float(rough["gamma_dot"]) > 0.5 and float(rough["mu"]) > 0.1
+
+
+def test_a_viscous_packing_that_dilates_puts_its_pore_fluid_in_suction(tmp_path):
+    # Pore-pressure feedback (shear_cell docstring): at eta_f gamma_dot / sigma_s = 0.02 the
+    # sheared packing dilates faster than the fluid can flow in through the bed, so the pore
+    # fluid is in suction and the grain skeleton carries sigma_s plus that suction. Measured on
+    # this cell (1 strain): suction 1.3 sigma_s on average, sigma_n 2.5 sigma_s, the wall 0.3 d
+    # higher; with eta_f = 0.01 Pa s the suction averages 0.0 +- 0.2 sigma_s. Bounds: suction
+    # > 0.5 sigma_s, and sigma_n - sigma_s equal to it within a factor 2 (the lift and the
+    # fluid's own normal stresses make up the rest), the column rising.
+    case = write_case(tmp_path / "case.yaml", physical={"eta_f": 1.0}, numerics={"max_strain": 1.0})
+    proc = run(case, "--out", tmp_path / "out")
+    assert proc.returncode == 0, proc.stderr
+    ts = xr.open_dataset(tmp_path / "out" / "timeseries.nc")
+    shear = ts["strain"].values > 0.2
+    suction = -float(np.mean(ts["pore_pressure"].values[shear])) / 50.0
+    excess = float(np.mean(ts["sigma_n"].values[shear])) / 50.0 - 1.0
+    assert ts["pore_pressure"].attrs["units"] == "Pa"
+    assert suction > 0.5
+    assert 0.5 < excess / suction < 2.0
+    wall = ts["wall_height"].values
+    assert wall[-1] > wall[0] + 0.1 * 2.5e-3

@@ -16,7 +16,7 @@ from simulator.studies import stability as st
 
 #: the smoke cell (gap of one node: gap_d = 1/6 at d/dx = 6; the window's Mach bound)
 TINY = {"n_grains": 60, "length_x_d": 8.0, "d_over_dx": 6.0, "gap_d": 1 / 6, "mach_max": 0.1,
-        "averaging_strain": 0.5, "transient_strain": 0.1, "ramp_strain": 0.2}
+        "averaging_strain": 0.5, "transient_strain": 0.1, "ramp_strain": 0.2, "max_strain": 0.8}
 OK = st.StabilityCase("tiny", "the smoke cell", numerics=TINY)
 REFUSED = st.StabilityCase("tiny_water", "water at 5.6 s-1 on a coarse lattice",
                            physical=st.WATER_FAST, numerics=TINY)
