@@ -211,9 +211,13 @@ def constants_table(fits: xr.Dataset, path) -> Path:
 
 
 def cost_table(campaign: xr.Dataset, path) -> Path:
-    """CSV: per-case control parameters and run costs (wall time, LBM and DEM steps)."""
+    """CSV: per-case control parameters, run costs (wall time, LBM and DEM steps) and the state
+    the case ended in: steady or not (and where its window starts), homogeneous or not, the
+    load on the skeleton sigma_n and the pore pressure (a draining viscous packing: sigma_n >
+    sigma_s, pore pressure < 0). Columns a campaign lacks are NaN."""
     cols = ["case", "group", "eta_f", "gamma_dot_imposed", "sigma_s", "density_ratio",
-            "wall_time", "lbm_steps", "dem_steps"]
+            "wall_time", "lbm_steps", "dem_steps", "steady", "steady_start_strain",
+            "homogeneous", "sigma_n", "pore_pressure"]
     rows = []
     for i in range(campaign.sizes.get("case", 0)):
         row = campaign.isel(case=i)

@@ -118,17 +118,21 @@ class Cases:
 def select_cases(campaign: xr.Dataset, sem_floor=SEM_FLOOR) -> tuple[Cases, list[str]]:
     """The cases to fit, and the reasons others were left out.
 
-    Excluded: cases flagged ``homogeneous == 0`` (the paper's averages assume a homogeneous
-    shear band in the control volume) and cases with non-finite or non-positive γ̇, σn, Φ, μ.
+    Excluded: cases flagged ``steady == 0`` (no steady window within the case's ``max_strain``:
+    a viscous packing still dilating, its skeleton loaded by the pore suction, is a transient,
+    not a point of the steady rheology), cases flagged ``homogeneous == 0`` (the paper's
+    averages assume a homogeneous shear band in the control volume) and cases with non-finite
+    or non-positive γ̇, σn, Φ, μ.
     """
     n = campaign.sizes.get("case", 0)
     keep = np.ones(n, dtype=bool)
     excluded: list[str] = []
     ids = campaign["case"].values.astype(str) if n else np.array([], dtype=str)
-    if "homogeneous" in campaign:
-        bad = campaign["homogeneous"].values == 0
-        excluded += [f"{c}: not homogeneous" for c in ids[bad]]
-        keep &= ~bad
+    for flag, reason in (("steady", "not steady"), ("homogeneous", "not homogeneous")):
+        if flag in campaign:
+            bad = keep & (campaign[flag].values == 0)
+            excluded += [f"{c}: {reason}" for c in ids[bad]]
+            keep &= ~bad
     for name in ("gamma_dot", "sigma_n", "phi", "mu", "eta_f", "rho_s", "d_mean"):
         v = campaign[name].values
         bad = keep & ~(np.isfinite(v) & (v > 0) if name != "eta_f" else np.isfinite(v) & (v >= 0))

@@ -70,6 +70,7 @@ REQUIRED = ("phi", "mu", "sigma_n", "gamma_dot")
 
 #: name -> (units, long_name) of 0-d per-case variables without statistics.
 COSTS: dict[str, tuple[str, str]] = {
+    "steady": ("1", "1 if a steady window was detected, else 0"),
     "homogeneous": ("1", "1 if the case passed the homogeneity check, else 0"),
     "wall_time": ("s", "run wall-clock time"),
     "lbm_steps": ("1", "lattice Boltzmann steps taken"),

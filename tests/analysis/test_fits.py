@@ -93,14 +93,16 @@ def test_unconstrained_alpha_v_raises_with_a_reason(tmp_path):
         fits.fit_campaign(campaign.aggregate(paths), n_boot=0)
 
 
-def test_non_homogeneous_cases_are_excluded(tmp_path):
+@pytest.mark.parametrize("flag,reason", [("homogeneous", "not homogeneous"), ("steady", "not steady")])
+def test_non_homogeneous_or_non_steady_cases_are_excluded(tmp_path, flag, reason):
     paths = syn.write_campaign(tmp_path, seed=4)
     ds = campaign.aggregate(paths)
-    ds["homogeneous"][0] = 0
-    ds["mu"][0] = 5.0  # a shear band would give garbage; it must not enter the fits
+    ds[flag] = ("case", np.ones(ds.sizes["case"]))
+    ds[flag][0] = 0
+    ds["mu"][0] = 5.0  # a shear band or a transient gives garbage; it must not enter the fits
     f = fits.fit_campaign(ds, n_boot=0)
     assert f.attrs["n_cases_fitted"] == ds.sizes["case"] - 1
-    assert "not homogeneous" in f.attrs["excluded_cases"]
+    assert f"{ds['case'].values[0]}: {reason}" in f.attrs["excluded_cases"]
     assert abs(float(f["mu_c"]) - syn.TRUE["mu_c"]) < 0.01
 
 
