@@ -31,6 +31,16 @@ inertial regime (<= +0.01) is of the order of that scatter but above the fitted 
 error (0.0024); d/dx = 12 would remove it at ~3x the campaign's cost. 200 grains in a cell
 10 d long (the 120-grain cell biases mu), 3 strains averaged after a 1-strain transient.
 Mach 0.03 (fluid): at 0.05 the water case at d/dx = 16 trips the density guard.
+
+Run length: at least ramp + transient + averaging (4.5 strains), then on, half a strain at a
+time, until the steady test of :func:`simulator.scenes.shear_cell.steady_window` passes on mu,
+Phi, sigma_n and the column height, or ``max_strain`` = 12 is run. Measured alone on one core
+(2026-12-13): an inertial case (0.01 Pa s, 2.2 s-1, 50 Pa) passed at 6.5 strains (45 s); a
+viscous one (0.5 Pa s, same rate and stress) was still draining at 20 strains (106 s), sigma_n
+falling from 3.9 sigma_s (strains 0-2) to 1.3 sigma_s (18-20) and Phi from 0.821 to 0.783
+(pore-pressure feedback, :mod:`simulator.scenes.shear_cell`). 12 strains keep the default
+campaign within about an hour on 2 cores; a case that needs more is flagged ``steady = 0`` and
+the fits leave it out.
 """
 from __future__ import annotations
 
