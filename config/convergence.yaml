@@ -16,7 +16,10 @@ sizes:
 # density guard stops it at d/dx = 6 after ~4700 steps at the default 0.1 and at d/dx = 16
 # after ~6400 steps at 0.05 (grains near the moving walls outrun the wall speed the Mach
 # bound is planned for); at 0.03 it runs.
-# max_strain = the planned 4.5: every level runs the same strain (the study compares levels, not
-# run lengths; the campaign's cases go on until steady, up to Numerics.max_strain).
-numerics: {ramp_strain: 0.5, transient_strain: 1.0, averaging_strain: 3.0, max_strain: 4.5,
-           mach_max: 0.03}
+# Every level runs as a campaign case does: at least 4.5 strains, then on until steady (up to
+# Numerics.max_strain = 12), so that levels are compared in steady state. At a fixed 4.5 strains
+# 14 of the 16 runs failed the steady test (sigma_n and the wall height still drifting) and the
+# finer levels, slower to settle, showed a spurious Phi offset: water, 200 grains, d/dx = 16 gave
+# Phi = 0.8032 at 4.5 strains but 0.8126 +- 0.0010 once steady (7.5 strains), against
+# 0.8106 +- 0.0007 at d/dx = 8 (steady at 5 strains).
+numerics: {ramp_strain: 0.5, transient_strain: 1.0, averaging_strain: 3.0, mach_max: 0.03}

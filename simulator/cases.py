@@ -12,25 +12,28 @@ differ only in their numerics describe the same physical case (the convergence s
 variants under its own folders).
 
 Why these numerical defaults: the error-versus-cost study, ``snakemake convergence``
-(``config/convergence.yaml``, results in ``results/convergence/``), ran an inertial water case
+(``config/convergence.yaml``, results in ``results/convergence/``), runs an inertial water case
 (0.56 s-1, 20 Pa) and a viscous one (0.1 Pa s, 2.8 s-1, 50 Pa) at d/dx = 6, 8, 12, 16, for
-120 grains x 6 d and 200 grains x 10 d, averaging 3 strains (and its first half). Run twice on
-2026-12-13 (the second as part of the default target, code differing only by round-off, so
-the trajectories differ), measured:
+120 grains x 6 d and 200 grains x 10 d, each run until steady as a campaign case is (below).
+Measured 2026-12-13 (version 0.2.0, 8 min 13 s alone with ``--cores 2``; 13 of the 16 runs
+steady):
 
-- mu: no trend with d/dx above the noise in any series (200 grains, water: 0.279, 0.292,
-  0.289, 0.282 in the first run; 0.291, 0.289, 0.292, 0.293 in the second; SEM ~0.009);
-- Phi, water case: higher at d/dx <= 8 than at 12-16 by +0.006 ... +0.010 (first run) and
-  +0.003 ... +0.005 (second); viscous case: no trend, but jumps of up to 0.01 between
-  neighbouring levels with SEMs of 0.0005, i.e. the run-to-run scatter of a 3-strain run is
-  3-10x its block-averaged SEM, for mu as for Phi;
-- size: the 120-grain cell gives mu ~0.01-0.03 above the 200-grain cell in the water case.
-
-So d/dx = 8: the cheapest level whose mu error lies within the scatter; its Phi offset in the
-inertial regime (<= +0.01) is of the order of that scatter but above the fitted Phi_c's
-error (0.0024); d/dx = 12 would remove it at ~3x the campaign's cost. 200 grains in a cell
-10 d long (the 120-grain cell biases mu), 3 strains averaged after a 1-strain transient.
-Mach 0.03 (fluid): at 0.05 the water case at d/dx = 16 trips the density guard.
+- no trend with d/dx in any series, for mu or Phi; Phi of the 200-grain water cell at d/dx =
+  6, 8, 12, 16: 0.8041, 0.8106, 0.8048, 0.8126 (block SEM ~0.001), mu 0.284, 0.288, 0.293,
+  0.296 (SEM ~0.007);
+- the run-to-run scatter is larger than the block SEM: four more packings (seeds 1-4) of the
+  water case at d/dx = 8 gave Phi = 0.8050, 0.8150, 0.8048, 0.8099 (std 0.0048, 4x the
+  SEM) and mu = 0.285, 0.285, 0.307, 0.297 (std 0.011); that std is the statistical error
+  of one case, and the differences between levels are of its size;
+- so d/dx = 8, the cheapest level whose difference from d/dx = 16 (water: Phi -0.0020, mu
+  -0.008) lies within that error and within two block bands (``cheapest.csv``: 8 for both
+  water cells); the viscous cell's levels scatter more in mu (0.354-0.389, not monotone);
+- an earlier study at a fixed 4.5 strains reported Phi +0.006 ... +0.010 too high at d/dx <= 8
+  in the water case: the finer levels were not yet steady then (d/dx = 16: 0.8032 at 4.5
+  strains, 0.8126 once steady at 7.5);
+- size: at fixed length the 120-grain cell gave mu ~0.01-0.03 above the 200-grain cell in the
+  water case; 200 grains in a cell 10 d long, 3 strains averaged after a 1-strain transient.
+  Mach 0.03 (fluid): at 0.05 the water case at d/dx = 16 trips the density guard.
 
 Run length: at least ramp + transient + averaging (4.5 strains), then on, half a strain at a
 time, until the steady test of :func:`simulator.scenes.shear_cell.steady_window` passes on mu,
