@@ -45,12 +45,13 @@ Why the run length is decided by the run (pore-pressure feedback). The packing i
 through the bed, whose permeability is set by the gap between hydrodynamic disks (``gap_d``).
 Until it has, the pore fluid is in suction, the skeleton carries sigma_s plus that suction, and
 shear concentrates at the top of the column. Measured on eta_f = 0.5 Pa s, 2.2 s-1, 50 Pa
-(``tests/scenes/test_shear_cell.py`` shows the suction on a small cell): over strains 2-3 the
+(profiles from a one-off script; ``tests/scenes/test_shear_cell.py`` shows the suction on a
+small cell): over strains 2-3 the
 fluid pressure in the bed was 2.5 sigma_s below the clear fluid, the contact sigma_yy 3-4
 sigma_s, and the grains from 1 to 16 d rode with the bottom wall (-11 gamma_dot d) while the top
 four layers sheared; the column rose from 22.3 d to 23.1 d in 3 strains and 23.75 d by strain
 20, where the suction had fallen to ~0.5 sigma_s. Started instead from a dry pre-shear at I =
-0.21 (Phi ~ 0.70), the same case compacted, its bed fluid in overpressure (0.7 sigma_s), from
+0.21 (a looser column), the same case compacted, its bed fluid in overpressure (0.7 sigma_s), from
 27.8 d to 25.9 d in 26 strains without meeting the first run. The time to drain scales like
 the viscous number eta_f gamma_dot / sigma_s (times (h/d)^2 d^2/k): 4.5 strains, the length
 of the fixed runs this replaces, left the 35 cases with eta_f gamma_dot / sigma_s > 2e-3 of
