@@ -289,11 +289,12 @@ def fluid_measures(c: coupled.Coupling, s: coupled.CoupledState, cv: packing.Con
     y = (np.arange(ny) + 0.5) * c.units.dx_si
     mask = s.grains.mapping.fluid_mask()
     rows = cv.contains(y)
+    above = y > clear_from_si
     inside = mask[rows]
-    clear = mask[y > clear_from_si]
+    clear = mask[above]
     tau = float(c.units.stress_si(sxy[rows][inside].mean())) if inside.any() else float("nan")
     if inside.any() and clear.any():
-        pore = float(c.units.stress_si(p[rows][inside].mean() - p[y > clear_from_si][clear].mean()))
+        pore = float(c.units.stress_si(p[rows][inside].mean() - p[above][clear].mean()))
     else:
         pore = float("nan")
     return tau, pore
@@ -511,6 +512,13 @@ STEADY_SERIES = ("mu", "phi", "sigma_n", "wall_height")
 STEADY_CHECK_STRAIN = 0.5
 
 
+def first_after_transient(strain: np.ndarray, case: Case) -> int | None:
+    """Index of the first sample past ramp + transient (None if the record ends before)."""
+    nm = case.numerics
+    after = np.flatnonzero(np.asarray(strain) >= nm.ramp_strain + nm.transient_strain)
+    return int(after[0]) if after.size else None
+
+
 def steady_window(ts: dict, case: Case) -> int | None:
     """First sample of the steady window, or None: after ramp + transient, the earliest start
     from which every series of :data:`STEADY_SERIES` passes
@@ -518,10 +526,9 @@ def steady_window(ts: dict, case: Case) -> int | None:
     block-averaged errors), provided the window spans at least ``averaging_strain``."""
     nm = case.numerics
     strain = np.asarray(ts["strain"])
-    after = np.flatnonzero(strain >= nm.ramp_strain + nm.transient_strain)
-    if after.size == 0:
+    first = first_after_transient(strain, case)
+    if first is None:
         return None
-    first = int(after[0])
     i0 = steady.steady_start([np.asarray(ts[k])[first:] for k in STEADY_SERIES])
     if i0 is None:
         return None
@@ -534,9 +541,8 @@ def steady_dataset(ts: dict, case: Case, costs: dict) -> tuple[xr.Dataset, dict]
     """Means, _std, _sem over the steady window (:func:`steady_window`; the last half of the
     record if there is none, flagged not steady); flags not homogeneous (time-averaged profile
     R2 < HOMOGENEITY_R2)."""
-    nm = case.numerics
-    after = np.flatnonzero(ts["strain"] >= nm.ramp_strain + nm.transient_strain)
-    first = int(after[0]) if after.size else 0
+    first = first_after_transient(ts["strain"], case)
+    first = 0 if first is None else first
     i0 = steady_window(ts, case)
     is_steady = i0 is not None
     start = i0 if is_steady else first + (len(ts["mu"]) - first) // 2
