@@ -127,8 +127,8 @@ def run_steps(state, advance: Callable[[Any, int], Any], n_steps: int, *, chunk:
 
     ``until(state)``, asked after every chunk, ends the run early when it returns True (a run
     whose length is decided by what it measures, e.g. a steady state reached before the most
-    it may take); it must depend on the state alone, so that a resumed run stops where an
-    uninterrupted one does.
+    it may take), and once more on a resumed state; it must depend on the state alone, so that
+    a resumed run stops where an uninterrupted one does.
 
     ``on_chunk(state, steps_done)`` is called after every chunk (sampling, monitors): it must not
     modify the state, so that chunking and resuming leave the result unchanged. With ``resume``,
@@ -143,8 +143,11 @@ def run_steps(state, advance: Callable[[Any, int], Any], n_steps: int, *, chunk:
             raise CheckpointError("--resume needs a checkpoint path")
         ckpt = load_checkpoint(checkpoint_path, fingerprint)
         state, done = ckpt.state, ckpt.steps_done
+    # A checkpoint is written before ``until`` is asked, so a run killed between the two must
+    # ask it again on the resumed state, or it would run past the step where it stopped.
+    stop = resume and until is not None and until(state)
     last_save = time.perf_counter()
-    while done < n_steps:
+    while done < n_steps and not stop:
         k = min(chunk, n_steps - done)
         state = advance(state, k)
         done += k
@@ -155,8 +158,7 @@ def run_steps(state, advance: Callable[[Any, int], Any], n_steps: int, *, chunk:
         if checkpoint_path is not None and time.perf_counter() - last_save >= checkpoint_every_s:
             save_checkpoint(checkpoint_path, Checkpoint(done, state, fingerprint))
             last_save = time.perf_counter()
-        if until is not None and until(state):
-            break
+        stop = until is not None and until(state)
     if progress is not None:
         progress(done, force=True)
     return state

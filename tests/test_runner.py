@@ -96,3 +96,19 @@ def test_until_ends_the_run_early_and_a_resumed_run_stops_at_the_same_step(tmp_p
     resumed = runner.run_steps(channel()[1], adv, 1000, chunk=20, checkpoint_path=ck,
                                fingerprint="a", resume=True, until=stop)
     assert resumed.step == 140 and np.array_equal(resumed.f, whole.f)
+
+
+def test_a_run_killed_after_its_last_checkpoint_resumes_to_the_step_it_stopped_at(tmp_path):
+    # The checkpoint of the chunk on which ``until`` fires is written before ``until`` is asked;
+    # killed between the two (before the results are written), the resumed run must not go on
+    # to its most steps (seen in CI: the shear cell ran 1.5 strains instead of 1.0).
+    fluid, _ = channel()
+    adv = lambda s, n: advance(fluid, s, n, check_every=50)
+    stop = lambda s: s.step >= 130
+    ck = tmp_path / "checkpoint.pkl"
+    whole = runner.run_steps(channel()[1], adv, 1000, chunk=20, checkpoint_path=ck,
+                             checkpoint_every_s=0.0, fingerprint="a", until=stop)
+    assert whole.step == 140 and ck.exists()  # the last checkpoint is that of step 140
+    resumed = runner.run_steps(channel()[1], adv, 1000, chunk=20, checkpoint_path=ck,
+                               fingerprint="a", resume=True, until=stop)
+    assert resumed.step == 140 and np.array_equal(resumed.f, whole.f)

@@ -1,6 +1,7 @@
 """The immersed shear cell end to end on a tiny case: outputs, refusals, kill and resume."""
 import json
 import os
+import pickle
 import signal
 import subprocess
 import sys
@@ -60,6 +61,15 @@ def test_outputs_follow_the_data_contract(reference):
     assert (reference / "out" / "checkpoint.pkl").exists() is False
 
 
+def steps_checkpointed(path) -> int:
+    """Samples in the run's checkpoint so far (0 before the first; written atomically)."""
+    try:
+        with open(path, "rb") as fh:
+            return pickle.load(fh).steps_done
+    except FileNotFoundError:
+        return 0
+
+
 def test_killed_run_resumes_to_the_same_result(reference, tmp_path):
     case = write_case(tmp_path / "case.yaml")
     out = tmp_path / "out"
@@ -68,9 +78,13 @@ def test_killed_run_resumes_to_the_same_result(reference, tmp_path):
                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     ckpt = out / "checkpoint.pkl"
     deadline = time.time() + 300
-    while not ckpt.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.05)
-    time.sleep(0.5)  # a few chunks past the first checkpoint
+    # Kill a few samples in, read from the checkpoint itself rather than guessed from a sleep:
+    # the tiny case shears in under a second, so a fixed delay may miss the run or hit its end
+    # (a kill at any later point must also resume correctly: tests/test_runner.py covers the
+    # kill between the last checkpoint and the results).
+    while time.time() < deadline and proc.poll() is None and steps_checkpointed(ckpt) < 3:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGSTOP)  # frozen while we decide: it cannot finish meanwhile
     if proc.poll() is not None:
         pytest.fail("the run ended before it could be killed; make the case longer")
     proc.send_signal(signal.SIGKILL)
