@@ -36,11 +36,14 @@ from . import lsq, rheology
 from simulator.io import stamp, write_netcdf
 from .lsq import FitError
 
-#: Floors added in quadrature to the measured sem: a sem from a short, autocorrelated series is
-#: itself uncertain (and may be 0 for a frozen quantity), which would give a case unbounded
-#: weight. 1e-3 in μ and 2e-4 in Φ are below the scatter of the paper's data about its fits
-#: (Fig. 3) and far below the acceptance tolerances (μc ± 0.03, Φc ± 0.01).
-SEM_FLOOR = {"mu": 1e-3, "phi": 2e-4}
+#: Floors added in quadrature to the measured sem: the run-to-run scatter of one case. The block
+#: sem of a case's time series measures only how well its time average is known; independent
+#: packings of the same case scatter more (convergence study, 2026-12-13: five seeds of water at
+#: 0.56 s-1, 20 Pa, d/dx = 8 gave std 0.011 in μ and 0.0048 in Φ, 4x the block sem, which also
+#: grows by up to 2x when fewer, longer blocks are used on the viscous cases' series: the series
+#: decorrelate over about a strain). With the sem alone a few long, quiet cases would carry the
+#: fit. Both floors are far below the acceptance tolerances (μc ± 0.03, Φc ± 0.01).
+SEM_FLOOR = {"mu": 0.011, "phi": 0.0048}
 #: Relative floor for the errors of cn and ct (same reason; 1 % ≪ their decades of range).
 VISCOSITY_REL_FLOOR = 1e-2
 

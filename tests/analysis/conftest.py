@@ -10,6 +10,9 @@ import _synthetic_cases as syn  # noqa: E402
 from simulator.analysis import campaign, fits  # noqa: E402
 
 
+SYNTHETIC_FLOOR = {"mu": 1e-3, "phi": 2e-4}
+
+
 @pytest.fixture(scope="session")
 def synthetic_paths(tmp_path_factory):
     """The synthetic campaign (paper's constants, αv = 2) written once as real steady.nc files."""
@@ -24,4 +27,6 @@ def synthetic_campaign(synthetic_paths):
 @pytest.fixture(scope="session")
 def synthetic_fits(synthetic_campaign):
     # 40 resamples: enough for a bootstrap std to ~±11 % (1/sqrt(2·40)), cheap enough (~3 s).
-    return fits.fit_campaign(synthetic_campaign, n_boot=40, seed=1)
+    # The synthetic sem is the exact noise, so the floor only has to keep weights bounded: one
+    # well below that noise (the campaign's floor is the run-to-run scatter of real cases).
+    return fits.fit_campaign(synthetic_campaign, n_boot=40, seed=1, sem_floor=SYNTHETIC_FLOOR)
