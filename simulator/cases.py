@@ -100,10 +100,10 @@ class Numerics:
     n_grains: int = described(200, "number of free grains")
     length_x_d: float = described(10.0, "periodic cell length along the flow, in mean diameters")
     d_over_dx: float = described(8.0, "resolution: mean diameter over lattice spacing")
-    gap_d: float = described(0.25, "contact radius minus hydrodynamic radius, over the mean "
+    gap_d: float = described(1 / 6, "contact radius minus hydrodynamic radius, over the mean "
                              "diameter (keeps fluid between touching grains and sets the bed's "
                              "permeability; fixed in d so that the pore geometry does not change "
-                             "with d_over_dx; 2 nodes at 8)")
+                             "with d_over_dx; 1.33 nodes at 8)")
     fluid_height_ratio: float = described(1.25, "height of the fluid domain over the height of the "
                                    "granular column after compaction")
     stiffness_ratio: float = described(1000.0, "kappa = kn / sigma_s")
@@ -169,20 +169,26 @@ class Numerics:
         near the walls, ~7000 steps into a viscous case that runs with gap_d = 1/6); with
         1/8 (0.75 node at d/dx = 6) a water case blew up (a grain at 0.7 c_s after 15 000 steps).
 
-        The default 1/4 (hydrodynamic radius 0.75 of the contact radius) is chosen for the
-        drainage time, which the gap sets: a sheared packing must draw fluid in through the bed
-        to dilate (:mod:`simulator.scenes.shear_cell`), and with 1/6 viscous cases had not
-        drained within 12 strains. Measured 2026-12-13, one core each, 12 strains at most,
-        default numerics otherwise (campaign cases at gap_d = 1/6 from the 0.2.0 campaign):
-        0.5 Pa s at 0.56 s-1, 0.2 Pa s at 1.4 s-1 and at 2.8 s-1 / 60 Pa, all unsteady at 1/6,
-        are steady at 1/4; 0.5 Pa s at 1.1 s-1 is homogeneous at 1/4 with a measured Iv of
-        0.011 (1/6: 0.0049, not homogeneous). Where both are steady the gap does not show
-        above the run-to-run scatter (Phi std 0.0048, mu std 0.011): water at 0.56 s-1 Phi
-        0.8121 / 0.8139, mu 0.282 / 0.290 (1/6 / 1/4); 0.01 Pa s at 2.2 s-1 Phi 0.8008 /
-        0.7998, mu 0.317 / 0.329; 0.5 Pa s at 2.2 s-1 drained to Phi 0.7934 / 0.7937, mu 0.387
-        / 0.384 at 1/4 / 1/3, and was still draining at 30 strains with 1/6. The paper's gap is
-        one node at d/dx > 33 (``config/paper.yaml``: gap_d = 0.03), whose drainage time is out
-        of this campaign's reach."""
+        The gap is physics, not only numerics: it sets the bed's permeability, hence how fast a
+        sheared packing draws in the fluid it needs to dilate (:mod:`simulator.scenes.shear_cell`),
+        and how strongly the fluid acts on the grains, hence alpha_v. The default 1/6 is the
+        narrowest gap that runs stably at d/dx = 8, the closest this resolution gets to the
+        paper's one node at d/dx > 33 (``config/paper.yaml``: gap_d = 0.03). Measured
+        2026-12-13 (version 0.3.0, one core per case, 12 strains at most, default numerics
+        otherwise), gap 1/4 against 1/6:
+
+        - it drains faster: 0.5 Pa s at 0.56 s-1, 0.2 Pa s at 1.4 s-1 and at 2.8 s-1 / 60 Pa,
+          unsteady at 1/6, are steady at 1/4; the whole default campaign with 1/4 had 64
+          steady cases of 75 that ran (59 fitted) against 55 of 74 (49) with 1/6;
+        - where the fluid hardly acts the gap does not show above the run-to-run scatter (Phi
+          std 0.0048, mu std 0.011): water at 0.56 s-1 Phi 0.8121 / 0.8139, mu 0.282 / 0.290
+          (1/6 / 1/4); 0.01 Pa s at 2.2 s-1 Phi 0.8008 / 0.7998, mu 0.317 / 0.329;
+        - but the fluid acts less: fitted on the same selection (steady, homogeneous, imposed
+          eta_f gamma_dot / sigma_s <= 0.007; 56 / 49 cases), alpha_v = 0.56 +- 0.09 with 1/4
+          against 0.93 +- 0.16 with 1/6 (the paper, 2.0). A wider gap moves alpha_v away from
+          the paper's, so the default keeps the narrow one and pays in unsteady viscous cases
+          (flagged, left out of the fits); ``gap_d: 0.25`` is the documented alternative for a
+          study that needs the viscous cases drained."""
         return self.gap_d * self.d_over_dx
 
     @property

@@ -7,6 +7,17 @@ We return the largest estimate over the levels that still have at least ``MIN_BL
 the estimates rise until the blocks decorrelate, then scatter about the plateau, so the maximum is
 a slightly conservative plateau value (its own relative error is ~ 1/sqrt(2 (MIN_BLOCKS - 1))).
 
+Known limit: on a short record the plateau is not reached when the correlation time exceeds
+the longest block. Measured on AR(1) series (400 realisations each, 2026-12-13): for 150
+samples the estimate is 0.80 / 0.56 / 0.42 / 0.30 of the true SEM at lag-1 correlation 0.5 /
+0.8 / 0.9 / 0.95 (8 blocks: 0.97 / 0.83 / 0.70 / 0.54); on the viscous shear cells' series
+the SEM of Phi and of the wall height roughly doubles from 32 to 8 blocks. Fewer blocks are no
+cure: with 8, a transient of 25x the noise over the first tenth of the record inflates the
+longest blocks' scatter until the record is called steady from its start
+(tests/diagnostics/test_steady.py::test_steady_start_after_transient fails). So the steady test
+keeps 32 blocks and may call a slowly fluctuating case unsteady, and the fits floor each case's
+SEM with the measured run-to-run scatter (:data:`simulator.analysis.fits.SEM_FLOOR`).
+
 Steady-state criterion: the steady window starts at the earliest candidate time
 t_k = k T / N_CANDIDATES (k = 0 .. half of them, so that at least half the record is kept) at
 which, for every monitored series, the means of the two halves of [t_k, T] agree within
