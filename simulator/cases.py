@@ -15,7 +15,7 @@ Why these numerical defaults: the error-versus-cost study, ``snakemake convergen
 (``config/convergence.yaml``, results in ``results/convergence/``), runs an inertial water case
 (0.56 s-1, 20 Pa) and a viscous one (0.1 Pa s, 2.8 s-1, 50 Pa) at d/dx = 6, 8, 12, 16, for
 120 grains x 6 d and 200 grains x 10 d, each run until steady as a campaign case is (below).
-Measured 2026-12-13 (version 0.2.0, 8 min 13 s alone with ``--cores 2``; 13 of the 16 runs
+Measured 2026-12-13 (version 0.3.0, 6 min 5 s alone with ``--cores 2``; 13 of the 16 runs
 steady):
 
 - no trend with d/dx in any series, for mu or Phi; Phi of the 200-grain water cell at d/dx =

@@ -7,7 +7,8 @@ Pipeline (:func:`fit_campaign`), on the cases that passed the homogeneity check:
    χ²(αv) = χ²_eq2(αv) + χ²_eq3(αv), each the best fit of eq. (2) resp. (3) against
    Im = I(1 + αv/St)^½ (eq. 1). Its 1σ interval is where the profile rises by
    Δχ² = max(1, χ²_min/ν) (Birge-scaled profile likelihood), and a bootstrap over cases.
-3. Eqs. (2), (3) at that αv, weighted by the measured sem (with a floor, ``SEM_FLOOR``) and the
+3. Eqs. (2), (3) at that αv, weighted by the measured sem (with the measured run-to-run
+   scatter of a case in quadrature, ``SEM_FLOOR``) and the
    error of Im (from the sem of γ̇ and σn) by effective variance; uncertainties from the
    covariance (at fixed αv, plus in quadrature the constant's shift across the αv interval:
    a and b are correlated with αv) and from the bootstrap (which re-determines αv).

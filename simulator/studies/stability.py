@@ -36,6 +36,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numba
 import numpy as np
 import xarray as xr
 
@@ -205,10 +206,13 @@ def run_case(sc: StabilityCase, out_dir: str | Path) -> dict:
     return {k: row[k] for k in ("name", "probes", *COLUMNS)}
 
 
-def run_job(name: str, out_dir: str, row_path: str, log_path: str) -> dict:
+def run_job(name: str, out_dir: str, row_path: str, log_path: str, threads: int = 1) -> dict:
     """One workflow job: run case ``name``, its output to a log, its row to ``row_path`` (JSON).
 
-    A refused or failed case is a row, not an error: the job succeeds (a bug still raises)."""
+    A refused or failed case is a row, not an error: the job succeeds (a bug still raises).
+    Numba runs on ``threads`` (the job's share of the cores): left at Numba's default, two jobs
+    on 2 cores ran 4 threads and each case ~20x slower (2 instead of 48 MLUPS, measured)."""
+    numba.set_num_threads(threads)
     Path(log_path).parent.mkdir(parents=True, exist_ok=True)
     with open(log_path, "w") as log, contextlib.redirect_stdout(log), \
             contextlib.redirect_stderr(log):

@@ -2,6 +2,9 @@
 clear message at small size (the guards' own unit tests are listed in
 workflow/report/stability.rst and not repeated here)."""
 import json
+import os
+import subprocess
+import sys
 import re
 
 import numpy as np
@@ -153,3 +156,19 @@ def test_bounds_passed_while_running_are_named_not_hidden():
     row = {"mach_fluid_max": 0.113, "mach_grain_max": 0.03, "tau": 0.507}
     assert st.exceeded(row) == f"fluid Mach 0.113 > {units.MACH_MAX:g}"
     assert st.exceeded({"mach_fluid_max": float("nan"), "mach_grain_max": float("nan")}) == ""
+
+
+def test_a_stability_job_runs_numba_on_the_threads_it_was_given(tmp_path):
+    # Snakemake does not limit Numba: left at its default, two jobs on 2 cores ran 4 threads and
+    # each case ~20x slower. The job sets the count itself (a refused case: no run needed).
+    script = ("import sys, numba\n"
+              "from simulator.studies import stability\n"
+              "d = sys.argv[1]\n"
+              "row = stability.run_job('water_fast_coarse', d + '/out', d + '/row.json', "
+              "d + '/log.txt', threads=1)\n"
+              "print(row['status'], numba.get_num_threads())\n")
+    env = dict(os.environ, NUMBA_NUM_THREADS="2")
+    proc = subprocess.run([sys.executable, "-c", script, str(tmp_path)], env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == ["refused", "1"]

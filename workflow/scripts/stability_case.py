@@ -6,4 +6,4 @@ os.environ.setdefault("NUMBA_CACHE_DIR", os.path.abspath(snakemake.params.numba_
 from simulator.studies.stability import run_job  # noqa: E402
 
 run_job(snakemake.wildcards.stability_case, snakemake.params.out, snakemake.output[0],
-        snakemake.log[0])
+        snakemake.log[0], threads=snakemake.threads)
