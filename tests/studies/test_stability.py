@@ -3,9 +3,9 @@ clear message at small size (the guards' own unit tests are listed in
 workflow/report/stability.rst and not repeated here)."""
 import json
 import os
+import re
 import subprocess
 import sys
-import re
 
 import numpy as np
 import pandas as pd
