@@ -37,14 +37,10 @@ EXIT_REFUSED, EXIT_FAILED = 2, 3
 
 def run_scene(scene_file: str, out_dir: str, threads: int = 1, resume: bool = False):
     """Validate and run one scene file; raises REFUSED or FAILED exceptions (see above)."""
-    import numba
-
     from simulator.scenes.config import ConfigError, load_scene
+    from simulator.threads import use_threads
 
-    if not 1 <= threads <= numba.config.NUMBA_NUM_THREADS:
-        raise ConfigError(f"--threads={threads} must lie in [1, {numba.config.NUMBA_NUM_THREADS}] "
-                          "(set NUMBA_NUM_THREADS to allow more)")
-    numba.set_num_threads(threads)
+    use_threads(threads)
     module, config = load_scene(scene_file)
     if resume:
         if "resume" not in module.run.__code__.co_varnames:

@@ -14,7 +14,7 @@ import platform
 import statistics
 import time
 
-import numba
+from simulator.bench.common import set_threads
 
 
 def add_arguments(parser) -> None:
@@ -31,7 +31,7 @@ def run(args) -> dict:
     from simulator.dem.integrate import advance
     from simulator.scenes.dry_shear import Config, build
 
-    numba.set_num_threads(args.threads)
+    set_threads(args.threads)
     aspect = 20.0 / 400 ** 0.5  # cell length / sqrt(N): the 400-grain cell is 20 d long
     spring = {} if args.kt_ratio is None else {"kt_ratio": args.kt_ratio}
     cfg = Config(n_grains=args.grains, length_x_d=aspect * args.grains ** 0.5,

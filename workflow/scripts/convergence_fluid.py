@@ -2,13 +2,13 @@ import os
 
 os.environ.setdefault("NUMBA_CACHE_DIR", os.path.abspath(snakemake.params.numba_cache))
 
-import numba  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from simulator.analysis.convergence_figures import write_table  # noqa: E402
 from simulator.studies import fluid_convergence  # noqa: E402
+from simulator.threads import use_threads  # noqa: E402
 
-numba.set_num_threads(snakemake.threads)
+use_threads(snakemake.threads, name="threads (the rule's threads)")
 with open(snakemake.log[0], "w") as log:
     rows = []
     for name in fluid_convergence.BENCHMARKS:
