@@ -17,7 +17,7 @@ sizes:
 # after ~6400 steps at 0.05 (grains near the moving walls outrun the wall speed the Mach
 # bound is planned for); at 0.03 it runs.
 # Every level runs as a campaign case does: at least 4.5 strains, then on until steady (up to
-# Numerics.max_strain = 12), so that levels are compared in steady state. At a fixed 4.5 strains
+# Numerics.max_strain = 30), so that levels are compared in steady state. At a fixed 4.5 strains
 # 14 of the 16 runs failed the steady test (sigma_n and the wall height still drifting) and the
 # finer levels, slower to settle, showed a spurious Phi offset: water, 200 grains, d/dx = 16 gave
 # Phi = 0.8032 at 4.5 strains but 0.8126 +- 0.0010 once steady (7.5 strains), against

@@ -37,13 +37,17 @@ steady):
 
 Run length: at least ramp + transient + averaging (4.5 strains), then on, half a strain at a
 time, until the steady test of :func:`simulator.scenes.shear_cell.steady_window` passes on mu,
-Phi, sigma_n and the column height, or ``max_strain`` = 12 is run. Measured alone on one core
+Phi, sigma_n and the column height, or ``max_strain`` = 30 is run. Measured alone on one core
 (2026-12-13): an inertial case (0.01 Pa s, 2.2 s-1, 50 Pa) passed at 6.5 strains (45 s); a
 viscous one (0.5 Pa s, same rate and stress) was still draining at 20 strains (106 s), sigma_n
 falling from 3.9 sigma_s (strains 0-2) to 1.3 sigma_s (18-20) and Phi from 0.821 to 0.783
-(pore-pressure feedback, :mod:`simulator.scenes.shear_cell`). 12 strains keep the default
-campaign within about an hour on 2 cores; a case that needs more is flagged ``steady = 0`` and
-the fits leave it out.
+(pore-pressure feedback, :mod:`simulator.scenes.shear_cell`). Why 30 and not 12 (the budget
+of version 0.3.0): in that campaign the 14 cases with an imposed eta_f gamma_dot / sigma_s of
+0.009-0.07 that ran 12 strains were all still draining, their excess sigma_n / sigma_s - 1
+decaying by e every 5-14 strains (a log-linear fit over strains 2-12) and still 0.2-2.3 at the
+end; a case steady earlier stops earlier, so a longer budget only costs where a case has not
+drained. A case that needs more than 30 strains is flagged ``steady = 0`` and the fits leave
+it out.
 """
 from __future__ import annotations
 
@@ -116,7 +120,7 @@ class Numerics:
     ramp_strain: float = described(0.5, "strain over which the imposed shear rate ramps from zero")
     transient_strain: float = described(1.0, "strain discarded at least before steady-state detection")
     averaging_strain: float = described(3.0, "strain averaged over in steady state")
-    max_strain: float = described(12.0, "the most strain a case may run: past ramp + transient "
+    max_strain: float = described(30.0, "the most strain a case may run: past ramp + transient "
                                   "+ averaging it goes on, half a strain at a time, until its "
                                   "steady-state test passes (a viscous packing dilates slowly: "
                                   "the pore fluid must flow in through the bed)")

@@ -93,7 +93,7 @@ properties:
         description: strain averaged over in steady state
       max_strain:
         type: number
-        default: 12.0
+        default: 30.0
         description: "the most strain a case may run: past ramp + transient + averaging it goes on, half a strain at a time, until its steady-state test passes (a viscous packing dilates slowly: the pore fluid must flow in through the bed)"
       sample_strain:
         type: number
