@@ -1,7 +1,8 @@
 """``bench coupled``: the coupled LBM-DEM step against the pure MRT step on the same lattice.
 
-A walled 256 x 320 box (x periodic) packed at Phi ~ 0.8 with ~1300 free disks of d/dx = 8 on a
-triangular lattice (spacing s with Phi = 2 pi R^2 / (sqrt(3) s^2)), slightly agitated so that
+A walled 256 x 320 box (x periodic) packed at Phi ~ 0.8 with ~1300 disks of d/dx = 8 on a
+triangular lattice (spacing s with Phi = 2 pi R^2 / (sqrt(3) s^2)), the first and last rows
+glued in place (they keep the free grains off the lattice walls), slightly agitated so that
 contacts open and close, in fluid at rest. The lattice is the campaign's: d = 2.5 mm,
 rho_s = 2600, nu = 1e-5 m2/s, fastest fluid speed 0.28 m/s (gamma_dot H at the top of the
 campaign) through :func:`simulator.units.fluid_lattice`; the DEM sub-cycle comes from the
@@ -29,7 +30,7 @@ from simulator import units
 from simulator.bench.common import prepare
 from simulator.coupling import step as coupled
 from simulator.dem import contacts as ct
-from simulator.dem.particles import make_particles
+from simulator.dem.particles import BOTTOM, FREE, make_particles
 from simulator.lbm.boundaries import make_boundaries
 from simulator.lbm.collision import Relaxation
 from simulator.lbm.solver import Fluid, FluidState, step
@@ -50,8 +51,9 @@ def add_arguments(p):
 
 
 def packing(nx: int, ny: int, phi: float, r_lu: float, rng):
-    """Centres (lattice units) of disks of radius r_lu on a triangular lattice at Phi, periodic
-    in x (an integer number of columns), rows filling the height with a margin at the walls."""
+    """(centres (lattice units), row index) of disks of radius r_lu on a triangular lattice at
+    Phi, periodic in x (an integer number of columns), rows filling the height with a margin at
+    the walls."""
     s = r_lu * math.sqrt(2 * math.pi / (math.sqrt(3) * phi))
     cols = int(nx // s)
     s_x = nx / cols  # stretch slightly so the rows close periodically
@@ -59,7 +61,8 @@ def packing(nx: int, ny: int, phi: float, r_lu: float, rng):
     rows = int((ny - 2 * r_lu - 2) // h) + 1
     pos = [((i + 0.5 * (j % 2)) * s_x + 0.25, r_lu + 1.0 + j * h)
            for j in range(rows) for i in range(cols)]
-    return np.array(pos) + 0.05 * rng.standard_normal((len(pos), 2))
+    row = np.repeat(np.arange(rows), cols)
+    return np.array(pos) + 0.05 * rng.standard_normal((len(pos), 2)), row
 
 
 def build(nx: int, ny: int, phi: float, fused: bool = True):
@@ -68,9 +71,14 @@ def build(nx: int, ny: int, phi: float, fused: bool = True):
     u = lat.units
     rng = np.random.default_rng(0)
     r_lu = D_OVER_DX / 2
-    pos = packing(nx, ny, phi, r_lu, rng)
+    pos, row = packing(nx, ny, phi, r_lu, rng)
     vel = 0.005 * rng.standard_normal(pos.shape) * u.dx_si / u.dt_si  # agitation, Mach 0.01
-    p = make_particles(pos * u.dx_si, np.full(len(pos), r_lu * u.dx_si), RHO_S, vel=vel)
+    # The first and last rows are glued in place: the DEM has no walls of its own here, and a
+    # free grain that drifted into a lattice wall was pulled on through it (80 x 220 blew up
+    # after 580 steps before they were glued).
+    kind = np.where((row == 0) | (row == row.max()), BOTTOM, FREE)
+    vel[kind != FREE] = 0.0
+    p = make_particles(pos * u.dx_si, np.full(len(pos), r_lu * u.dx_si), RHO_S, kind=kind, vel=vel)
     law = ct.law_table(ct.PairLaw(KN, 0.5, 0.4))
     fluid = Fluid(Relaxation.mrt(lat.tau), make_boundaries("walls"))
     c, s = coupled.build(fluid, FluidState.uniform(ny, nx), u, p, law, fused=fused)
@@ -109,6 +117,7 @@ def run(args) -> dict:
     fm, cm = float(np.median(f_rates)), float(np.median(c_rates))
     area = math.pi * (D_OVER_DX / 2) ** 2 * len(pos)
     return {"benchmark": "coupled", "nx": args.nx, "ny": args.ny, "grains": int(len(pos)),
+            "free_grains": int(np.count_nonzero(s.dem.particles.kind == FREE)),
             "phi_layer": float(args.phi), "phi_box": float(area / nodes), "d_over_dx": D_OVER_DX,
             "tau": lat.tau, "n_sub": c.n_sub, "threads": args.threads, "reps": args.reps,
             "path": args.path,

@@ -13,3 +13,22 @@ def test_bench_coupled_prints_json_with_the_documented_keys():
         assert key in result
     assert result["grains"] > 20 and 0.6 < result["phi_box"] < 0.85 and result["n_sub"] >= 1
     assert result["ratio"] == result["coupled_mlups"] / result["fluid_mlups"] > 0
+
+
+def test_the_benchmark_scene_at_the_campaign_lattice_keeps_its_grains_off_the_walls():
+    # The scene's DEM has no walls: before its first and last rows were glued, a free grain at
+    # 80 x 220 (the campaign's lattice width) drifted into the bottom lattice wall, was pulled
+    # through it and tripped the grain guard after ~580 steps. 700 steps cover that.
+    import numpy as np
+
+    from simulator.bench.coupled import D_OVER_DX, build
+    from simulator.coupling import step as coupled
+    from simulator.dem.particles import FREE
+
+    _, _, c, s, _ = build(80, 220, 0.8)
+    s = coupled.advance(c, s, 700)  # raises GrainInstabilityError if a grain runs away
+    p = s.dem.particles
+    y_lu = p.pos[p.kind == FREE, 1] / c.units.dx_si
+    r_lu = D_OVER_DX / 2
+    assert y_lu.min() > r_lu and y_lu.max() < 220 - r_lu
+    assert np.count_nonzero(p.kind != FREE) > 0
