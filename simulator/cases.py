@@ -43,11 +43,14 @@ viscous one (0.5 Pa s, same rate and stress) was still draining at 20 strains (1
 falling from 3.9 sigma_s (strains 0-2) to 1.3 sigma_s (18-20) and Phi from 0.821 to 0.783
 (pore-pressure feedback, :mod:`simulator.scenes.shear_cell`). Why 30 and not 12 (the budget
 of version 0.3.0): in that campaign the 14 cases with an imposed eta_f gamma_dot / sigma_s of
-0.009-0.07 that ran 12 strains were all still draining, their excess sigma_n / sigma_s - 1
-decaying by e every 5-14 strains (a log-linear fit over strains 2-12) and still 0.2-2.3 at the
-end; a case steady earlier stops earlier, so a longer budget only costs where a case has not
-drained. A case that needs more than 30 strains is flagged ``steady = 0`` and the fits leave
-it out.
+0.009-0.35 that ran 12 strains were all still draining, their excess sigma_n / sigma_s - 1
+decaying by e every 5-25 strains (median 9.5; a log-linear fit over strains 2-12) and still
+0.2-2.3 at the end (10.7 at 0.35); a case steady earlier stops earlier, so a longer budget
+only costs where a case has not drained. Measured with 30 (version 0.4.0, the default
+campaign from a fresh clone, 64 min 56 s against 38 min 6 s): 63 of 75 cases steady (55 of
+74), steady up to an imposed 0.016 (0.007), the 12 left all at >= 0.011; the cases steady
+within 12 strains unchanged bitwise. A case that needs more than 30 strains is flagged
+``steady = 0`` and the fits leave it out.
 """
 from __future__ import annotations
 
