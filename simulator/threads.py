@@ -9,6 +9,10 @@ from __future__ import annotations
 
 from simulator.scenes.config import ConfigError
 
+#: how a workflow job names its thread count in a refusal (Snakemake's ``threads`` of the rule,
+#: from the config key ``threads``)
+RULE_THREADS = "threads (the rule's threads)"
+
 
 def use_threads(threads, name: str = "--threads") -> int:
     """Set Numba's thread count to ``threads``, or refuse it naming ``name`` and the bound.

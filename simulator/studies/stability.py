@@ -41,7 +41,7 @@ import xarray as xr
 
 from simulator import io, units
 from simulator.cases import Case, case_from_mapping, write_case_file
-from simulator.threads import use_threads
+from simulator.threads import RULE_THREADS, use_threads
 
 #: The small cell every case starts from (what each case changes is in its own entry). The
 #: fluid Mach bound is the stability window's own (units.MACH_MAX), not the campaign's
@@ -212,7 +212,7 @@ def run_job(name: str, out_dir: str, row_path: str, log_path: str, threads: int 
     A refused or failed case is a row, not an error: the job succeeds (a bug still raises).
     Numba runs on ``threads`` (the job's share of the cores): left at Numba's default, two jobs
     on 2 cores ran 4 threads and each case ~20x slower (2 instead of 48 MLUPS, measured)."""
-    use_threads(threads, name="threads (the rule's threads)")
+    use_threads(threads, name=RULE_THREADS)
     Path(log_path).parent.mkdir(parents=True, exist_ok=True)
     with open(log_path, "w") as log, contextlib.redirect_stdout(log), \
             contextlib.redirect_stderr(log):

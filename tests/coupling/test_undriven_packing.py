@@ -7,8 +7,8 @@ then grows again, about x2 every 500 steps, with the fluid's density fluctuation
 the coupled scheme at low tau. The MRT default s_e = s_eps = s_nu (1.92 here) leaves the
 acoustic (bulk) modes almost undamped; with s_e = s_eps = 1.5 the same scene decays
 monotonically (rms speed 0.0011 -> 0.0006 c_s between steps 1000 and 3000, density p99 < 0.001)
-and so does it at tau = 0.6 with the default rates. But s_e = s_eps <= 1.5 blows up the
-stability window's shear layer below tau = 0.52 (tests/lbm/test_stability_window.py), so no
+and so does it at tau = 0.6 with the default rates. But s_e = s_eps of 1.0, 1.2 or 1.5 blows up
+the stability window's shear layer at tau = 0.505 and 0.51 (tests/lbm/test_stability_window.py), so no
 default was changed: the strict xfail below records the defect and flips when it is fixed.
 The two campaign cases stopped by the density guard (both at tau = 0.507) may be this.
 """

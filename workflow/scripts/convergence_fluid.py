@@ -6,9 +6,9 @@ import pandas as pd  # noqa: E402
 
 from simulator.analysis.convergence_figures import write_table  # noqa: E402
 from simulator.studies import fluid_convergence  # noqa: E402
-from simulator.threads import use_threads  # noqa: E402
+from simulator.threads import RULE_THREADS, use_threads  # noqa: E402
 
-use_threads(snakemake.threads, name="threads (the rule's threads)")
+use_threads(snakemake.threads, name=RULE_THREADS)
 with open(snakemake.log[0], "w") as log:
     rows = []
     for name in fluid_convergence.BENCHMARKS:
