@@ -113,11 +113,12 @@ class Numerics:
                              "with d_over_dx; 1.33 nodes at 8)")
     fluid_height_ratio: float = described(1.25, "height of the fluid domain over the height of the "
                                    "granular column after compaction")
-    bulk_rate: float | None = described(None, "MRT rate s_e = s_eps of the energy moments (bulk "
-                                        "viscosity), in (0, 2); null: s_nu = 1/tau (the "
-                                        "default). 1.5 damps the low-tau regrowth of an "
-                                        "undriven packing but makes a free shear layer blow up "
-                                        "below tau = 0.52 (README, known defect)")
+    bulk_rate: float | None = described(1.5, "MRT rate s_e = s_eps of the energy moments (bulk "
+                                        "viscosity), in (0, 2); null: s_nu = 1/tau. 1.5 (the "
+                                        "default since 0.5.0) damps the low-tau regrowth of an "
+                                        "undriven packing, which s_nu leaves growing; a free "
+                                        "one-node shear layer at tau = 0.505 then blows up "
+                                        "(README, known defect)")
     stiffness_ratio: float = described(1000.0, "kappa = kn / sigma_s")
     restitution: float = described(0.5, "normal restitution coefficient e in (0, 1]")
     mu_s: float = described(0.4, "grain-grain friction coefficient (0 with the top wall)")

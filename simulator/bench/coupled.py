@@ -65,8 +65,8 @@ def packing(nx: int, ny: int, phi: float, r_lu: float, rng):
     return np.array(pos) + 0.05 * rng.standard_normal((len(pos), 2)), row
 
 
-def build(nx: int, ny: int, phi: float, fused: bool = True):
-    lat = units.fluid_lattice(d_si=D_SI, d_over_dx=D_OVER_DX, nu_si=NU, rho_si=RHO_F,
+def build(nx: int, ny: int, phi: float, fused: bool = True, nu_si: float = NU):
+    lat = units.fluid_lattice(d_si=D_SI, d_over_dx=D_OVER_DX, nu_si=nu_si, rho_si=RHO_F,
                               u_max_si=U_MAX)
     u = lat.units
     rng = np.random.default_rng(0)

@@ -4,14 +4,18 @@ Found 2026-12-13 (session 5): in the ``bench coupled`` scene (60 x 150, Phi = 0.
 one-node gap, tau = 0.52, r = 2.6) the grains' rms speed falls to ~0.0027 c_s by step 1000 and
 then grows again, about x2 every 500 steps, with the fluid's density fluctuations (p99 of
 |rho - 1|: 0.02 -> 0.10 by step 3000): energy out of nothing, hence a numerical instability of
-the coupled scheme at low tau. The MRT default s_e = s_eps = s_nu (1.92 here) leaves the
-acoustic (bulk) modes almost undamped; with s_e = s_eps = 1.5 the same scene decays
-monotonically (rms speed 0.0011 -> 0.0006 c_s between steps 1000 and 3000, density p99 < 0.001)
-and so does it at tau = 0.6 with the default rates. But s_e = s_eps of 1.0, 1.2 or 1.5 blows up
-the stability window's shear layer at tau = 0.505 and 0.51 (tests/lbm/test_stability_window.py), so no
-default was changed: the strict xfail below records the defect and flips when it is fixed.
-The two campaign cases stopped by the density guard (both at tau = 0.507) run through with
-``numerics: {bulk_rate: 1.5}`` (the whole case table, 2026-12-13, session 6).
+the coupled scheme at low tau. The MRT rates s_e = s_eps = s_nu (1.92 here; the default of
+:meth:`Relaxation.mrt`) leave the acoustic (bulk) modes almost undamped.
+
+Measured 2026-12-13 (session 7) with the same scene at tau = 0.505, 0.51 and 0.52 (the
+viscosity scaled): s_e = s_eps = s_nu, 1.9 and 1.8 grow or are stopped by the density monitor
+at every tau; 1.7 calms down at 0.52 only; 1.5 calms down at all three (rms Mach 0.0022 ->
+0.0016, 0.0015 -> 0.0007, 0.0011 -> 0.0006). The shear cell therefore uses 1.5 since version
+0.5.0 (``Numerics.bulk_rate``): with it all 77 cases of the default campaign run (two stopped
+by the density guard at tau = 0.507 with s_nu), and the steady results do not move beyond
+the run-to-run scatter (README). The cost: a free one-node shear layer at tau = 0.505 blows
+up with 1.5 (tests/lbm/test_stability_window.py), so :meth:`Relaxation.mrt` keeps s_nu, and
+the strict xfail below records that the defect is still there with it.
 """
 from dataclasses import replace
 
@@ -19,7 +23,8 @@ import numpy as np
 import pytest
 
 from simulator import units
-from simulator.bench.coupled import build
+from simulator.bench import coupled as bench
+from simulator.cases import Numerics
 from simulator.coupling import step as coupled
 from simulator.lbm.collision import Relaxation
 from simulator.lbm.solver import Fluid
@@ -32,9 +37,16 @@ def rms_mach(c, s) -> float:
     return float(np.sqrt(np.mean(speed ** 2)))
 
 
-def calm_down(relaxation=None):
+def nu_for_tau(tau: float) -> float:
+    """The viscosity that puts the bench scene at lattice tau (its dt is fixed by its Mach)."""
+    lat = units.fluid_lattice(d_si=bench.D_SI, d_over_dx=bench.D_OVER_DX, nu_si=bench.NU,
+                              rho_si=bench.RHO_F, u_max_si=bench.U_MAX)
+    return bench.NU * (tau - 0.5) / (lat.tau - 0.5)
+
+
+def calm_down(relaxation=None, nu_si=bench.NU):
     """(rms grain Mach at step 1000, at step 3000) of the undriven scene."""
-    lat, fluid, c, s, _ = build(60, 150, 0.8)
+    lat, fluid, c, s, _ = bench.build(60, 150, 0.8, nu_si=nu_si)
     if relaxation is not None:
         c = replace(c, fluid=Fluid(relaxation(lat.tau), fluid.boundaries, fluid.force_lu))
     s = coupled.advance(c, s, 1000, check_every=10 ** 9)
@@ -43,13 +55,16 @@ def calm_down(relaxation=None):
     return early, rms_mach(c, s)
 
 
-def test_with_more_bulk_damping_the_undriven_packing_calms_down():
-    early, late = calm_down(lambda tau: Relaxation.mrt(tau, s_e=1.5, s_eps=1.5))
-    assert late < early  # measured 0.0011 -> 0.0006
+@pytest.mark.parametrize("tau", [units.TAU_MIN, 0.51, 0.52])
+def test_with_the_shear_cells_bulk_rate_the_undriven_packing_calms_down(tau):
+    rate = Numerics().bulk_rate
+    early, late = calm_down(lambda t: Relaxation.mrt(t, s_e=rate, s_eps=rate), nu_for_tau(tau))
+    assert late < early  # measured 0.0022 -> 0.0016, 0.0015 -> 0.0007, 0.0011 -> 0.0006
 
 
-@pytest.mark.xfail(strict=True, reason="coupled low-tau instability with the default MRT rates "
-                   "(module docstring): the agitation grows again after ~1000 steps")
-def test_with_the_default_rates_the_undriven_packing_calms_down():
+@pytest.mark.xfail(strict=True, reason="coupled low-tau instability with s_e = s_eps = s_nu, "
+                   "the default of Relaxation.mrt (module docstring): the agitation grows again "
+                   "after ~1000 steps")
+def test_with_s_e_equal_to_s_nu_the_undriven_packing_calms_down():
     early, late = calm_down()
     assert late < early  # measured 0.0027 -> 0.0126: grows

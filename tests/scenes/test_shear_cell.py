@@ -111,10 +111,19 @@ def test_broken_case_is_refused_and_writes_nothing(tmp_path, block, values, matc
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.parametrize("bulk_rate", [None, 1.5])
+def test_a_case_without_the_bulk_rate_key_damps_the_energy_moments_at_1_5():
+    """The default since 0.5.0 (tests/coupling/test_undriven_packing.py says why)."""
+    from simulator.scenes import shear_cell
+    mapping = yaml.safe_load(yaml.safe_dump(TINY))
+    mapping.pop("scene")
+    rates = shear_cell.build(shear_cell.load(mapping)).coupling.fluid.relaxation
+    assert rates.s_e == rates.s_eps == 1.5 != rates.s_nu
+
+
+@pytest.mark.parametrize("bulk_rate", [None, 1.5, 1.2])
 def test_the_bulk_rate_key_sets_the_energy_moments_rates_of_the_cell(bulk_rate):
     """numerics.bulk_rate reaches the cell's MRT rates s_e = s_eps; null keeps s_nu = 1/tau
-    (the default rates, so existing cases are unchanged)."""
+    (the rates of version 0.4.0 and earlier)."""
     from simulator.scenes import shear_cell
     mapping = yaml.safe_load(yaml.safe_dump(TINY))
     mapping.pop("scene")

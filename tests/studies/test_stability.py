@@ -6,6 +6,7 @@ import os
 import re
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
@@ -129,16 +130,27 @@ def test_squeezed_gaps_are_stopped_by_the_monitor(tmp_path, name, where, without
     assert not (tmp_path / "steady.nc").exists()
 
 
-def test_water_near_tau_min_with_a_one_node_gap_runs_past_the_fluid_mach_bound_and_says_so(
+def test_water_near_tau_min_with_a_one_node_gap_and_s_nu_runs_past_the_fluid_mach_bound_and_says_so(
         tmp_path):
-    """The study's row water_tau_min_gap_1_node (water at 1.2 s-1, tau = 0.505, d/dx = 8): the
-    fluid next to the moving rough top wall reaches Mach 0.115 (planned 0.031) while the grains
-    stay slow; below the guards' limits it runs, and the row names the bound it went past."""
-    row = st.run_case(st.BY_NAME["water_tau_min_gap_1_node"], tmp_path)
+    """The study's row water_tau_min_gap_1_node (water at 1.2 s-1, tau = 0.505, d/dx = 8) with
+    the rates of 0.4.0 (bulk_rate null: s_e = s_eps = s_nu): the fluid next to the moving rough
+    top wall reaches Mach 0.115 (planned 0.031) while the grains stay slow; below the guards'
+    limits it runs, and the row names the bound it went past."""
+    case = st.BY_NAME["water_tau_min_gap_1_node"]
+    case = replace(case, numerics={**case.numerics, "bulk_rate": None})
+    row = st.run_case(case, tmp_path)
     assert row["tau"] == pytest.approx(units.TAU_MIN, abs=1e-3)
     assert row["status"] == "ok" and row["finite"] == 1
     assert row["exceeded"].startswith("fluid Mach") and row["mach_fluid_max"] > units.MACH_MAX
     assert row["mach_grain_max"] < units.SOLID_MACH_MAX
+
+
+def test_the_default_bulk_rate_keeps_the_same_row_below_the_fluid_mach_bound(tmp_path):
+    # Measured (2026-12-13): with s_e = s_eps = 1.5 the row's peak fluid Mach is 0.078 and its
+    # peak |rho - 1| 0.035, against 0.115 and 0.050 with s_nu: the excursions are acoustic.
+    row = st.run_case(st.BY_NAME["water_tau_min_gap_1_node"], tmp_path)
+    assert row["status"] == "ok" and row["finite"] == 1 and row["exceeded"] == ""
+    assert row["mach_fluid_max"] < units.MACH_MAX
 
 
 def test_a_grain_guard_stop_is_a_failed_row(tmp_path, monkeypatch):

@@ -57,10 +57,10 @@ properties:
         description: height of the fluid domain over the height of the granular column after compaction
       bulk_rate:
         type: [number, "null"]
-        default: null
+        default: 1.5
         exclusiveMinimum: 0
         exclusiveMaximum: 2
-        description: "MRT rate s_e = s_eps of the energy moments (bulk viscosity), in (0, 2); null: s_nu = 1/tau (the default). 1.5 damps the low-tau regrowth of an undriven packing but makes a free shear layer blow up below tau = 0.52 (README, known defect)"
+        description: "MRT rate s_e = s_eps of the energy moments (bulk viscosity), in (0, 2); null: s_nu = 1/tau. 1.5 (the default since 0.5.0) damps the low-tau regrowth of an undriven packing, which s_nu leaves growing; a free one-node shear layer at tau = 0.505 then blows up (README, known defect)"
       stiffness_ratio:
         type: number
         default: 1000.0
