@@ -147,7 +147,8 @@ def test_water_near_tau_min_with_a_one_node_gap_and_s_nu_runs_past_the_fluid_mac
 
 def test_the_default_bulk_rate_keeps_the_same_row_below_the_fluid_mach_bound(tmp_path):
     # Measured (2026-12-13): with s_e = s_eps = 1.5 the row's peak fluid Mach is 0.078 and its
-    # peak |rho - 1| 0.035, against 0.115 and 0.050 with s_nu: the excursions are acoustic.
+    # peak |rho - 1| 0.035, against 0.115 and 0.050 with s_nu: more damping of the energy
+    # moments lowers both.
     row = st.run_case(st.BY_NAME["water_tau_min_gap_1_node"], tmp_path)
     assert row["status"] == "ok" and row["finite"] == 1 and row["exceeded"] == ""
     assert row["mach_fluid_max"] < units.MACH_MAX
