@@ -16,6 +16,15 @@ by the density guard at tau = 0.507 with s_nu), and the steady results do not mo
 the run-to-run scatter (README). The cost: a free one-node shear layer at tau = 0.505 blows
 up with 1.5 (tests/lbm/test_stability_window.py), so :meth:`Relaxation.mrt` keeps s_nu, and
 the strict xfail below records that the defect is still there with it.
+
+The suspect (measured 2026-12-14): the magic parameter Lambda = 3/16 sets the energy-flux rate
+s_q = 1 / (1/2 + Lambda / (tau - 1/2)), which tends to 0 as tau -> 1/2 (0.026 at tau = 0.505,
+0.10 at 0.52), so those moments are hardly relaxed. With s_e = s_eps = s_nu and Lambda = 0.001
+(s_q = 1.43 at 0.505, 1.82 at 0.52) the packing calms down at all three tau, and the
+stability window's shear layer survives at tau = 0.505 at Mach 0.03 and 0.1 (Lambda = 1/12 and
+1/4 do not calm it; 0.01 only from tau = 0.51). But halfway walls are then no longer exact:
+Poiseuille flow between them errs by 33 %, 6.6 %, 1.6 % and 0.4 % across 2, 4, 8 and 16 nodes
+(any tau), and the pore throats of the shear cell are 1.3-3 nodes wide, so that is no free fix.
 """
 from dataclasses import replace
 
@@ -68,3 +77,9 @@ def test_with_the_shear_cells_bulk_rate_the_undriven_packing_calms_down(tau):
 def test_with_s_e_equal_to_s_nu_the_undriven_packing_calms_down():
     early, late = calm_down()
     assert late < early  # measured 0.0027 -> 0.0126: grows
+
+
+def test_with_an_energy_flux_rate_away_from_zero_the_undriven_packing_calms_down_at_tau_min():
+    # The suspect of the module docstring: s_e = s_eps = s_nu, but s_q = 1.43 instead of 0.026.
+    early, late = calm_down(lambda t: Relaxation.mrt(t, magic=1e-3), nu_for_tau(units.TAU_MIN))
+    assert late < early  # measured 0.0015 -> 0.0007
