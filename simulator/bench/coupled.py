@@ -65,9 +65,14 @@ def packing(nx: int, ny: int, phi: float, r_lu: float, rng):
     return np.array(pos) + 0.05 * rng.standard_normal((len(pos), 2)), row
 
 
+def lattice(nu_si: float = NU) -> units.FluidLattice:
+    """The scene's lattice; its dt is set by U_MAX, so tau - 1/2 is proportional to nu_si."""
+    return units.fluid_lattice(d_si=D_SI, d_over_dx=D_OVER_DX, nu_si=nu_si, rho_si=RHO_F,
+                               u_max_si=U_MAX)
+
+
 def build(nx: int, ny: int, phi: float, fused: bool = True, nu_si: float = NU):
-    lat = units.fluid_lattice(d_si=D_SI, d_over_dx=D_OVER_DX, nu_si=nu_si, rho_si=RHO_F,
-                              u_max_si=U_MAX)
+    lat = lattice(nu_si)
     u = lat.units
     rng = np.random.default_rng(0)
     r_lu = D_OVER_DX / 2

@@ -48,9 +48,7 @@ def rms_mach(c, s) -> float:
 
 def nu_for_tau(tau: float) -> float:
     """The viscosity that puts the bench scene at lattice tau (its dt is fixed by its Mach)."""
-    lat = units.fluid_lattice(d_si=bench.D_SI, d_over_dx=bench.D_OVER_DX, nu_si=bench.NU,
-                              rho_si=bench.RHO_F, u_max_si=bench.U_MAX)
-    return bench.NU * (tau - 0.5) / (lat.tau - 0.5)
+    return bench.NU * (tau - 0.5) / (bench.lattice().tau - 0.5)
 
 
 def calm_down(relaxation=None, nu_si=bench.NU):

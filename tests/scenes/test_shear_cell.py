@@ -111,12 +111,18 @@ def test_broken_case_is_refused_and_writes_nothing(tmp_path, block, values, matc
     assert not (tmp_path / "out").exists()
 
 
-def test_a_case_without_the_bulk_rate_key_damps_the_energy_moments_at_1_5():
-    """The default since 0.5.0 (tests/coupling/test_undriven_packing.py says why)."""
+def tiny_cell(**numerics):
+    """The TINY case built (no run), with changes to its numerics."""
     from simulator.scenes import shear_cell
     mapping = yaml.safe_load(yaml.safe_dump(TINY))
     mapping.pop("scene")
-    rates = shear_cell.build(shear_cell.load(mapping)).coupling.fluid.relaxation
+    mapping["numerics"].update(numerics)
+    return shear_cell.build(shear_cell.load(mapping))
+
+
+def test_a_case_without_the_bulk_rate_key_damps_the_energy_moments_at_1_5():
+    """The default since 0.5.0 (tests/coupling/test_undriven_packing.py says why)."""
+    rates = tiny_cell().coupling.fluid.relaxation
     assert rates.s_e == rates.s_eps == 1.5 != rates.s_nu
 
 
@@ -124,11 +130,7 @@ def test_a_case_without_the_bulk_rate_key_damps_the_energy_moments_at_1_5():
 def test_the_bulk_rate_key_sets_the_energy_moments_rates_of_the_cell(bulk_rate):
     """numerics.bulk_rate reaches the cell's MRT rates s_e = s_eps; null keeps s_nu = 1/tau
     (the rates of version 0.4.0 and earlier)."""
-    from simulator.scenes import shear_cell
-    mapping = yaml.safe_load(yaml.safe_dump(TINY))
-    mapping.pop("scene")
-    mapping["numerics"]["bulk_rate"] = bulk_rate
-    cell = shear_cell.build(shear_cell.load(mapping))
+    cell = tiny_cell(bulk_rate=bulk_rate)
     rates = cell.coupling.fluid.relaxation
     expected = rates.s_nu if bulk_rate is None else bulk_rate
     assert rates.s_nu == pytest.approx(1.0 / cell.lattice.tau, rel=1e-12)
