@@ -1,4 +1,4 @@
-"""Command line: ``python -m simulator run | check | bench``.
+"""Command line: ``python -m simulator run | check | bench | compare``.
 
 Each benchmark lives in its own module of :mod:`simulator.bench` exposing
 ``add_arguments(parser)`` and ``run(args) -> dict``; the dict is printed as JSON.
@@ -91,6 +91,9 @@ def _build_parser() -> argparse.ArgumentParser:
     check = sub.add_parser("check", help="print lattice mapping, stability margins and cost of a "
                            "scene file, or its refusal, without running")
     check.add_argument("scene_file", help="YAML scene file")
+    compare = sub.add_parser("compare", help="alpha_v of campaigns run with different numerics "
+                             "(e.g. gap_d), on their own and on their common fitted cases; prints JSON")
+    compare.add_argument("results", nargs="+", help="results folders, each with a campaign.nc")
     bench = sub.add_parser("bench", help="measure throughput; prints JSON")
     bench_sub = bench.add_subparsers(dest="benchmark", required=True)
     for name, module_name in BENCHMARKS.items():
@@ -125,6 +128,15 @@ def main(argv: list[str] | None = None) -> int:
             print(module.check(config))
         except (ConfigError, ValueError) as err:  # StabilityError is a ValueError
             print(f"refused: {err}", file=sys.stderr)
+            return 2
+        return 0
+    if args.command == "compare":
+        from simulator.analysis.compare import compare_campaigns
+
+        try:
+            print(json.dumps(compare_campaigns(args.results), indent=2))
+        except (ValueError, FileNotFoundError) as err:
+            print(f"error: {err}", file=sys.stderr)
             return 2
         return 0
     if args.command == "bench":

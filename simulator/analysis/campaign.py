@@ -8,7 +8,10 @@ The per-case layout is defined in :mod:`simulator.analysis.layout`. The campaign
   ``_sem``, and the run costs ``wall_time``, ``lbm_steps``, ``dem_steps`` (and ``homogeneous``),
   all with ``units`` and ``long_name``;
 - a side table of failed or refused cases on dimension ``failed_case`` (coordinate: the case id)
-  with string variables ``failure_status`` and ``failure_message``, so the report can list them.
+  with string variables ``failure_status`` and ``failure_message``, so the report can list them;
+- global attributes ``numerics_<key>``: the numerical settings (:class:`simulator.cases.Numerics`)
+  that all cases share, so that a campaign file says how it was computed; the keys whose values
+  differ between cases are named in ``numerics_differing``.
 """
 
 from __future__ import annotations
@@ -40,11 +43,12 @@ def _check_units(path: Path, name: str, attrs: Mapping, expected: str | None) ->
         )
 
 
-def load_case(path: str | os.PathLike) -> tuple[str, str, dict[str, float], dict[str, tuple[float, dict]]]:
+def load_case(path: str | os.PathLike) -> tuple[str, str, dict[str, float], dict[str, tuple[float, dict]], dict]:
     """Read and validate one steady.nc.
 
-    Returns ``(case, group, parameters, variables)``: parameters by name in the units of
-    ``layout.CASE_PARAMETERS``; variables as name -> (value, attrs) for every 0-d variable.
+    Returns ``(case, group, parameters, variables, numerics)``: parameters by name in the units
+    of ``layout.CASE_PARAMETERS``; variables as name -> (value, attrs) for every 0-d variable;
+    numerics as the file's ``numerics_<key>`` attributes (empty if it has none).
     Raises :class:`LayoutError` naming the file and variable on any departure from the layout.
     """
     path = Path(path)
@@ -89,7 +93,22 @@ def load_case(path: str | os.PathLike) -> tuple[str, str, dict[str, float], dict
         for suffix in layout.STAT_SUFFIXES:
             if q + suffix not in variables:
                 raise LayoutError(f"{path}: required variable '{q + suffix}' is missing")
-    return case, str(group), params, variables
+    numerics = {k: _plain(v) for k, v in ds.attrs.items() if k.startswith("numerics_")}
+    return case, str(group), params, variables, numerics
+
+
+def _plain(value):
+    """A netCDF attribute as a Python scalar (numpy scalars compare and print as numbers)."""
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def shared_numerics(per_case: list[dict]) -> tuple[dict, list[str]]:
+    """The ``numerics_<key>`` attributes equal in every case, and the keys that differ (or are
+    missing from some case)."""
+    keys = sorted(set().union(*per_case)) if per_case else []
+    shared = {k: per_case[0][k] for k in keys
+              if all(k in n and n[k] == per_case[0][k] for n in per_case)}
+    return shared, [k for k in keys if k not in shared]
 
 
 def read_failures(paths: Iterable[str | os.PathLike]) -> list[dict[str, str]]:
@@ -162,7 +181,7 @@ def aggregate(
 
     # Union of variables over cases; a variable's units must agree between files.
     var_attrs: dict[str, dict] = {}
-    for (cid, _, _, variables), p in zip(cases, steady_paths):
+    for (cid, _, _, variables, _), p in zip(cases, steady_paths):
         for name, (_, attrs) in variables.items():
             if name in var_attrs and var_attrs[name]["units"] != attrs["units"]:
                 raise LayoutError(
@@ -202,6 +221,9 @@ def aggregate(
     ds.attrs["n_cases"] = n
     ds.attrs["n_failed"] = len(fails)
     ds.attrs["missing_variables"] = "; ".join(missing)
+    shared, differing = shared_numerics([c[4] for c in cases])
+    ds.attrs.update(shared)
+    ds.attrs["numerics_differing"] = ", ".join(differing)
     return stamp(ds, "LBM-DEM visco-inertial campaign: steady-state statistics per case")
 
 

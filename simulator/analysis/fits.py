@@ -349,7 +349,8 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
     Layout: one 0-d variable per constant ``name`` with ``name_err`` (the larger of the
     covariance and bootstrap errors), ``name_err_cov``, ``name_err_boot``, ``name_paper``,
     ``name_paper_err``; ``collapse_rms_{Im,I,Iv}_{mu,phi}`` and ``collapse_redchi2_...``;
-    per-case ``I``, ``Iv``, ``St``, ``Im``, ``Im_err``, ``cn``, ``ct`` on the ``case`` dimension.
+    per-case ``I``, ``Iv``, ``St``, ``Im``, ``Im_err``, ``cn``, ``ct`` on the ``case`` dimension;
+    the campaign's ``numerics_*`` attributes.
     """
     cases, excluded = select_cases(campaign, sem_floor)
     if alpha_v is None:
@@ -445,6 +446,8 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
         error_convention="_err = max(_err_cov, _err_boot); covariance Birge-scaled by max(1, chi2/dof) "
                          "and combined with the shift across the alpha_v interval",
     )
+    # The numerics the cases ran with (e.g. gap_d, which alpha_v depends on: README).
+    ds.attrs.update({k: v for k, v in campaign.attrs.items() if k.startswith("numerics_")})
     return stamp(ds, "Fits of Amarsid et al. 2017 eqs. (1)-(3), (6), (7) to the campaign")
 
 

@@ -96,12 +96,15 @@ def write_steady(path: Path, case: str, values: dict, attrs: dict, drop_units=()
     return path
 
 
-def write_campaign(root: Path, seed=0, noise_mu=0.004, noise_phi=0.0008, params=None, **kw):
-    """All synthetic cases under root/cases/<case>/steady.nc; returns the paths."""
+def write_campaign(root: Path, seed=0, noise_mu=0.004, noise_phi=0.0008, params=None,
+                   numerics=None, **kw):
+    """All synthetic cases under root/cases/<case>/steady.nc; returns the paths. ``numerics``
+    (key -> value) become ``numerics_<key>`` attributes, as the shear cell writes them."""
     rng = np.random.default_rng(seed)
     paths = []
     for i, (group, eta_f, gd, sig, r) in enumerate(params or case_parameters()):
         values, attrs = make_case(group, eta_f, gd, sig, r, rng, noise_mu, noise_phi, **kw)
+        attrs.update({f"numerics_{k}": v for k, v in (numerics or {}).items()})
         case = f"c{i:03d}"
         paths.append(write_steady(root / "cases" / case / "steady.nc", case, values, attrs))
     return paths
