@@ -13,7 +13,11 @@ numerics:
   n_grains: 1253
   length_x_d: 20.0             # not given by the paper
   d_over_dx: 34.0
-  gap_d: 0.03                  # one node at d/dx = 34, the paper's "at least one fluid node"
+  # The paper adds "at least one fluid node" between touching grains: one node is its
+  # narrowest reading. alpha_v grows as the gap shrinks (README, "alpha_v and the gap"):
+  # measured at d/dx = 8 it reaches the paper's 2.0 near gap_d = 0.1 (3 nodes here), so run
+  # a second campaign with --config results=results/paper_gap0.1 'numerics={gap_d: 0.1}'.
+  gap_d: 0.03
   transient_strain: 2.0
   averaging_strain: 8.0
   excluded_layers: 5           # the paper's control volume: five layers off each wall

@@ -102,7 +102,13 @@ def fig3_collapse(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
     )
     for ax, (y, label, law, names, eq) in zip(axes, curves):
         _scatter(ax, c, "Im", y, yerr=y + "_std", legend=y == "phi")
-        lines = ax.plot(Im, law(Im, *(float(fits[n]) for n in names)), "k-", label=f"fit {eq}")
+        fitted = [float(fits[n]) for n in names]
+        if y == "mu" and not np.isfinite(fitted[1]) and "mu_slope" in fits:
+            # eq. (2) not determined apart: its limit Im << b, which the fit measured (fit_mu)
+            lines = ax.plot(Im, fitted[0] + float(fits["mu_slope"]) * Im, "k-",
+                            label="fit, eq. (2) at Im ≪ b")
+        else:
+            lines = ax.plot(Im, law(Im, *fitted), "k-", label=f"fit {eq}")
         lines += ax.plot(Im, law(Im, *(_paper(n) for n in names)), "k--", label="paper")
         ax.set_xscale("log")
         ax.set_xlabel(f"Im (αv = {float(fits['alpha_v']):.2f} ± {float(fits['alpha_v_err']):.2f})")

@@ -227,7 +227,7 @@ def determine_alpha_v(cases: Cases, bracket=None, n_grid=25) -> AlphaV:
 @dataclass(frozen=True)
 class CoreFits:
     alpha_v: float
-    mu: lsq.FitResult
+    mu: lsq.FitResult  # eq. (2), or its limit Im << b (form "eq2_linear": see fit_mu)
     phi: lsq.FitResult
     cn: lsq.FitResult | FitError
     cn_exponent: lsq.FitResult | FitError
@@ -251,10 +251,37 @@ def _try(fn, *args, **kw):
         return exc
 
 
+def fit_mu(Im, sIm, cases: Cases) -> lsq.FitResult:
+    """Eq. (2), or its limit μ = μc + (δμ/b) Im where b runs to its upper search bound.
+
+    That happens when every fitted case has Im ≪ b: μ is then linear in Im, which measures μc
+    and the slope δμ/b but not δμ and b apart (measured: the whole case table at gap_d = 1/5,
+    2026-12-14). Raising there would lose μc, αv and eq. (3) with it; any other failure of
+    eq. (2) still raises.
+    """
+    try:
+        return lsq.weighted_fit(lsq.EQ2, Im, cases.mu, cases.mu_err, sIm)
+    except FitError:
+        free = lsq.weighted_fit(lsq.EQ2, Im, cases.mu, cases.mu_err, sIm, strict=False)
+        if free.as_dict()["b"] < lsq.EQ2.theta_range(Im)[2]:
+            raise
+    return lsq.weighted_fit(lsq.EQ2_LINEAR, Im, cases.mu, cases.mu_err, sIm)
+
+
+def mu_slope(core: CoreFits) -> tuple[float, float]:
+    """δμ/b (the slope of eq. 2 at Im ≪ b) and its covariance error."""
+    fit = core.mu
+    if fit.form == "eq2_linear":
+        return float(fit.values[1]), float(fit.errors[1])
+    d, b = fit.values[1], fit.values[2]
+    var = (fit.cov[1, 1] / b**2 + d**2 * fit.cov[2, 2] / b**4 - 2 * d * fit.cov[1, 2] / b**3)
+    return float(d / b), float(np.sqrt(max(var, 0.0)))
+
+
 def fit_at(cases: Cases, alpha_v: float) -> CoreFits:
     """Eqs. (2), (3) against Im(αv), then eqs. (6), (7) and the exponents against Φ."""
     Im, sIm = cases.Im(alpha_v)
-    mu = lsq.weighted_fit(lsq.EQ2, Im, cases.mu, cases.mu_err, sIm)
+    mu = fit_mu(Im, sIm, cases)
     phi = lsq.weighted_fit(lsq.EQ3, Im, cases.phi, cases.phi_err, sIm)
     cn, cn_err, ct, ct_err = viscosities(cases, alpha_v)
     p, sp = cases.phi, cases.phi_err
@@ -297,7 +324,10 @@ def collapse_residuals(cases: Cases, alpha_v: float) -> dict[str, lsq.FitResult 
 # ---------------------------------------------------------------- bootstrap
 
 def _constants(core: CoreFits) -> dict[str, float]:
-    out = {"alpha_v": core.alpha_v, **core.mu.as_dict(), **core.phi.as_dict()}
+    mu = core.mu.as_dict()
+    if core.mu.form == "eq2_linear":  # δμ and b are not determined apart (fit_mu)
+        mu = {"mu_c": mu["mu_c"], "delta_mu": np.nan, "b": np.nan}
+    out = {"alpha_v": core.alpha_v, **mu, **core.phi.as_dict()}
     for prefix, res, keep in (("cn_", core.cn, ("a", "phi_c")), ("cn_", core.cn_exponent, ("exponent",)),
                               ("ct_", core.ct, ("mu_c", "delta_mu", "b")),
                               ("ct_", core.ct_exponent, ("exponent",))):
@@ -380,7 +410,9 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
             attrs.update(chi2=res.chi2, dof=res.dof, notes="; ".join(res.notes))
         err_cov = float(np.hypot(_cov_error(core, name, av), shift.get(name, 0.0)))
         boot = samples.get(name, np.array([]))
-        boot = boot[np.isfinite(boot)]
+        # A constant the full data do not determine has no error either, whatever the
+        # resamples that did fit it scatter by.
+        boot = boot[np.isfinite(boot)] if not isinstance(res, FitError) else np.array([])
         err_boot = float(np.std(boot, ddof=1)) if boot.size >= 10 else np.nan
         if n_boot and boot.size < 10:
             failures.append(f"{name}_err_boot: only {boot.size} of {n_boot} bootstrap fits "
@@ -402,6 +434,12 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
         ds[name + "_paper_err"] = ((), np.nan if paper_err is None else paper_err,
                                    {"units": "1", "long_name": f"error of {name} in Amarsid et al. 2017"
                                     + (" (not given)" if paper_err is None else "")})
+    slope, slope_err = mu_slope(core)
+    ds["mu_slope"] = ((), slope, {"units": "1", "long_name": "delta_mu / b: the slope of eq. (2) "
+                                  "at Im << b, measured even where delta_mu and b are not apart",
+                                  "fitted_form": core.mu.form})
+    ds["mu_slope_err"] = ((), slope_err, {"units": "1", "long_name": "1-sigma error of mu_slope "
+                                          "from the fit covariance at fixed alpha_v"})
     if isinstance(av, AlphaV):
         ds["alpha_v_lower"] = ((), av.lower, {"units": "1", "long_name": "lower end of the 1-sigma interval of alpha_v"})
         ds["alpha_v_upper"] = ((), av.upper, {"units": "1", "long_name": "upper end of the 1-sigma interval of alpha_v"})
@@ -454,6 +492,12 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
 def _result_for(core: CoreFits, name: str):
     if name == "alpha_v":
         return None
+    if core.mu.form == "eq2_linear" and name in ("delta_mu", "b"):
+        slope, err = mu_slope(core)
+        return FitError(f"eq2: b runs to its search bound {lsq.EQ2.theta_range(None)[2]:g}: mu is "
+                        f"linear in Im over the fitted cases (Im << b), which measures mu_c and "
+                        f"the slope delta_mu / b = {slope:.3g} +- {err:.2g} (mu_slope), not "
+                        "delta_mu and b apart")
     if name in core.mu.names:
         return core.mu
     if name in core.phi.names:

@@ -100,6 +100,17 @@ EQ2 = Form(
     lambda x: (0.0, 1e-4, 1e2),
 )
 
+#: The limit Im ≪ b of eq. (2): μ = μc + (δμ/b) Im. Where the fitted cases reach only Im ≪ b,
+#: eq. (2) cannot tell δμ from b (b runs to its upper search bound) but still measures μc and the
+#: slope δμ/b: this form fits those two (no nonlinear parameter: θ is fixed at 1, unused).
+EQ2_LINEAR = Form(
+    "eq2_linear", ("mu_c", "slope"), "none",
+    lambda x, _: (np.zeros_like(x), np.column_stack([np.ones_like(x), x])),
+    lambda c, t: np.array([c[0], c[1]]),
+    lambda x, p: p[0] + p[1] * x,
+    lambda x: (0.0, 1.0, 1.0),
+)
+
 #: Eq. (3): Φ(Im) = Φc/(1 + a Im); a searched in [1e-4, 1e2].
 EQ3 = Form(
     "eq3", ("phi_c", "a"), "a", _eq3_basis,
@@ -150,6 +161,8 @@ def _linear_solve(form, x, y, w, theta):
 
 def _profile_minimum(form, x, y, w, n_grid=48):
     shift, lo, hi = form.theta_range(x)
+    if lo == hi:  # a form without a nonlinear parameter (EQ2_LINEAR)
+        return shift + lo, []
     grid = np.geomspace(lo, hi, n_grid)
     chi = np.array([_linear_solve(form, x, y, w, shift + s)[1] for s in grid])
     if not np.all(np.isfinite(chi)):

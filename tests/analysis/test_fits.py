@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import _synthetic_cases as syn
-from simulator.analysis import campaign, fits, lsq, rheology
+from simulator.analysis import campaign, figures, fits, lsq, rheology
 from simulator.analysis.lsq import FitError
 
 # Absolute bounds: σ/√n with n ≈ 60 cases gives ~5e-4 in μ and ~1e-4 in Φ per "average"
@@ -163,3 +163,40 @@ def test_a_failed_secondary_fit_is_recorded_not_silent(synthetic_campaign, monke
     rows = {r["name"]: r for r in fits.compare_with_paper(f)}
     assert not rows["cn_a"]["within_tolerance"] and rows["cn_a"]["failure_reason"]
     assert np.isfinite(float(f["mu_c"]))  # the core fits are unaffected
+
+
+def test_the_linear_limit_of_eq2_is_exact_on_a_line():
+    # μ = μc + s Im exactly: the fit must return both to round-off, with dof n - 2.
+    x = np.geomspace(1e-3, 0.2, 12)
+    res = lsq.weighted_fit(lsq.EQ2_LINEAR, x, 0.27 + 1.4 * x, np.full_like(x, 0.01))
+    assert np.allclose(res.values, [0.27, 1.4], rtol=0, atol=1e-12) and res.dof == 10
+
+
+def test_where_mu_is_linear_in_Im_mu_c_alpha_v_and_the_slope_are_still_fitted(tmp_path):
+    # b = 1e4 >> every Im of the synthetic table: eq. (2) is the line mu_c + (delta_mu/b) Im, so
+    # b runs to its search bound (100). Measured on the whole case table at gap_d = 1/5
+    # (2026-12-14), where this used to fail the whole fit and hold alpha_v at the paper's 2.0.
+    # A concave noise pattern fits an interior b instead (seeds 0, 2-5: b = 15-50, the same
+    # slope); seed 1's does not, which is the case under test.
+    consts = {"mu_c": 0.27, "delta_mu": 1.5e4, "b": 1e4, "phi_c": 0.81, "a": 0.5}
+    paths = syn.write_campaign(tmp_path, seed=1, alpha_v=1.0, consts=consts)
+    ds = campaign.aggregate(paths)
+    f = fits.fit_campaign_or_fixed_alpha(ds, n_boot=20)
+    assert "alpha_v_fallback" not in f.attrs
+    # 4 sigma: the same bound as test_another_alpha_v_and_other_constants_are_recovered
+    for name, true in (("alpha_v", 1.0), ("mu_c", 0.27), ("phi_c", 0.81), ("a", 0.5)):
+        assert abs(float(f[name]) - true) < 4 * float(f[name + "_err"]), name
+    assert abs(float(f["mu_slope"]) - 1.5) < 4 * float(f["mu_slope_err"])
+    assert f["mu_slope"].attrs["fitted_form"] == "eq2_linear"
+    for name in ("delta_mu", "b"):
+        assert np.isnan(float(f[name])) and np.isnan(float(f[name + "_err"]))
+        assert "linear in Im" in f[name].attrs["failure_reason"]
+    figures.fig3_collapse(ds, f, tmp_path / "fig3.png")  # draws the line, not a NaN curve
+
+
+def test_mu_slope_of_eq2_is_delta_mu_over_b(synthetic_fits):
+    assert synthetic_fits["mu_slope"].attrs["fitted_form"] == "eq2"
+    ratio = float(synthetic_fits["delta_mu"]) / float(synthetic_fits["b"])
+    assert float(synthetic_fits["mu_slope"]) == pytest.approx(ratio, rel=1e-12)
+    # paper's constants: 0.783 / 0.246 = 3.18
+    assert abs(float(synthetic_fits["mu_slope"]) - 3.18) < 4 * float(synthetic_fits["mu_slope_err"])
