@@ -22,6 +22,8 @@ def test_constants_table(tmp_path, synthetic_fits):
     rows = {r["name"]: r for r in csv.DictReader(path.open())}
     assert rows["mu_c"]["paper"] == "0.28" and rows["mu_c"]["verdict"] == "agrees"
     assert {"alpha_v", "phi_c", "a", "b", "delta_mu", "cn_exponent", "collapse_rms_Im_mu"} <= set(rows)
+    assert float(rows["mu_slope"]["paper"]) == pytest.approx(0.783 / 0.246)
+    assert float(rows["mu_slope"]["fitted"]) == pytest.approx(float(synthetic_fits["mu_slope"]))
 
 
 def test_cost_and_failure_tables(tmp_path, synthetic_paths):
