@@ -225,7 +225,13 @@ class Numerics:
           stopped at 1/6 ran. 54 cases steady (63 at 1/6), 52 fitted (57).
 
         So alpha_v inside the paper's interval at 1/8 rests on a viscous regime that d/dx = 8
-        does not resolve; a one-node gap needs the paper's resolution (``config/paper.yaml``)."""
+        does not resolve; a one-node gap needs the paper's resolution (``config/paper.yaml``).
+
+        With the 0.5.0 code (2026-12-14, the whole case table at 1/4, 1/5, 1/6, 1/7, 1/8; README,
+        "alpha_v and the gap") alpha_v follows a power law in the gap, exponent near the 3/2 of
+        the squeeze film between two disks, and would reach the paper's 2.0 near gap_d = 0.1:
+        about three nodes at the paper's resolution, one more reason to try ``gap_d: 0.1``
+        there."""
         return self.gap_d * self.d_over_dx
 
     @property
