@@ -231,10 +231,10 @@ class Numerics:
         "alpha_v and the gap") alpha_v follows a power law in the gap, exponent near the 3/2 of
         the squeeze film between two disks, and would reach the paper's 2.0 near gap_d = 0.1:
         about three nodes at the paper's resolution, one more reason to try ``gap_d: 0.1``
-        there. 1/7 gives alpha_v = 1.24 +- 0.17, inside the paper's interval, but whether d/dx
-        = 8 resolves it is open: two packings of the convergence study's viscous cell per level
-        gave Phi 0.7931 / 0.7864 at 8 and 0.7901 / 0.8030 at 16, too few to tell a resolution
-        offset from the scatter."""
+        there. 1/7 gives alpha_v = 1.24 +- 0.17, inside the paper's interval, and four packings of
+        the convergence study's viscous cell per level show no resolution offset beyond their
+        scatter (d/dx 8 - 16: mu +0.012 +- 0.014, Phi -0.0036 +- 0.0040): a candidate default,
+        not taken yet (README, "alpha_v and the gap")."""
         return self.gap_d * self.d_over_dx
 
     @property
