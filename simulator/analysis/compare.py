@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import fits
-from .campaign import open_campaign
+from .campaign import open_campaign, shared_numerics
 from .lsq import FitError
 
 
@@ -45,8 +45,7 @@ def compare_campaigns(results_dirs: list[str | os.PathLike]) -> dict:
         numerics = {k.removeprefix("numerics_"): v for k, v in ds.attrs.items()
                     if k.startswith("numerics_") and k != "numerics_differing"}
         loaded.append((str(d), ds, numerics, fits.select_cases(ds)[0]))
-    keys = sorted(set().union(*(n for _, _, n, _ in loaded)))
-    differing = [k for k in keys if len({repr(n.get(k)) for _, _, n, _ in loaded}) > 1]
+    _, differing = shared_numerics([n for _, _, n, _ in loaded])
     common = set.intersection(*(set(c.case) for *_, c in loaded))
     rows = []
     for d, ds, numerics, cases in loaded:

@@ -211,13 +211,13 @@ def constants_table(fits: xr.Dataset, path) -> Path:
             r["verdict"] = "agrees" if r["within_tolerance"] else "misses the tolerance"
     cols = ["name", "fitted", "err", "err_cov", "err_boot", "paper", "paper_err", "tolerance",
             "verdict"]
+    if "mu_slope" in fits:  # delta_mu / b: measured even where delta_mu and b are not apart
+        rows.append({"name": "mu_slope", "fitted": float(fits["mu_slope"]),
+                     "err": float(fits["mu_slope_err"]), "err_cov": float(fits["mu_slope_err"]),
+                     "paper": _paper("delta_mu") / _paper("b"), "tolerance": "none",
+                     "verdict": "delta_mu / b, no tolerance in the campaign issue"})
     rms = [{"name": f"collapse_rms_{x}_{q}", "fitted": float(fits[f"collapse_rms_{x}_{q}"])}
            for q in ("mu", "phi") for x in ("Im", "I", "Iv")]
-    if "mu_slope" in fits:  # delta_mu / b: measured even where delta_mu and b are not apart
-        rms.insert(0, {"name": "mu_slope", "fitted": float(fits["mu_slope"]),
-                       "err": float(fits["mu_slope_err"]), "err_cov": float(fits["mu_slope_err"]),
-                       "paper": _paper("delta_mu") / _paper("b"), "tolerance": "none",
-                       "verdict": "delta_mu / b, no tolerance in the campaign issue"})
     return write_text(_csv(rows + rms, cols), path)
 
 

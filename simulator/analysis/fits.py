@@ -259,13 +259,12 @@ def fit_mu(Im, sIm, cases: Cases) -> lsq.FitResult:
     2026-12-14). Raising there would lose μc, αv and eq. (3) with it; any other failure of
     eq. (2) still raises.
     """
-    try:
-        return lsq.weighted_fit(lsq.EQ2, Im, cases.mu, cases.mu_err, sIm)
-    except FitError:
-        free = lsq.weighted_fit(lsq.EQ2, Im, cases.mu, cases.mu_err, sIm, strict=False)
-        if free.as_dict()["b"] < lsq.EQ2.theta_range(Im)[2]:
-            raise
-    return lsq.weighted_fit(lsq.EQ2_LINEAR, Im, cases.mu, cases.mu_err, sIm)
+    free = lsq.weighted_fit(lsq.EQ2, Im, cases.mu, cases.mu_err, sIm, strict=False)
+    if not free.notes:  # what the strict fit returns
+        return free
+    if free.as_dict()["b"] >= lsq.EQ2.theta_range(Im)[2]:
+        return lsq.weighted_fit(lsq.EQ2_LINEAR, Im, cases.mu, cases.mu_err, sIm)
+    return lsq.weighted_fit(lsq.EQ2, Im, cases.mu, cases.mu_err, sIm)  # raises, with the reason
 
 
 def mu_slope(core: CoreFits) -> tuple[float, float]:
@@ -410,13 +409,16 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
             attrs.update(chi2=res.chi2, dof=res.dof, notes="; ".join(res.notes))
         err_cov = float(np.hypot(_cov_error(core, name, av), shift.get(name, 0.0)))
         boot = samples.get(name, np.array([]))
-        # A constant the full data do not determine has no error either, whatever the
-        # resamples that did fit it scatter by.
-        boot = boot[np.isfinite(boot)] if not isinstance(res, FitError) else np.array([])
-        err_boot = float(np.std(boot, ddof=1)) if boot.size >= 10 else np.nan
-        if n_boot and boot.size < 10:
-            failures.append(f"{name}_err_boot: only {boot.size} of {n_boot} bootstrap fits "
-                            f"succeeded ({'; '.join(boot_reasons) or 'no reason recorded'})")
+        boot = boot[np.isfinite(boot)]
+        if isinstance(res, FitError):
+            # A constant the full data do not determine has no error either, whatever the
+            # resamples that did fit it scatter by; its failure_reason already says why.
+            err_boot = np.nan
+        else:
+            err_boot = float(np.std(boot, ddof=1)) if boot.size >= 10 else np.nan
+            if n_boot and boot.size < 10:
+                failures.append(f"{name}_err_boot: only {boot.size} of {n_boot} bootstrap fits "
+                                f"succeeded ({'; '.join(boot_reasons) or 'no reason recorded'})")
         err = np.nanmax([err_cov, err_boot]) if np.isfinite([err_cov, err_boot]).any() else np.nan
         paper, paper_err, tol, kind = PAPER[name]
         attrs["tolerance"] = f"{tol} ({kind})"

@@ -191,6 +191,7 @@ def test_where_mu_is_linear_in_Im_mu_c_alpha_v_and_the_slope_are_still_fitted(tm
     for name in ("delta_mu", "b"):
         assert np.isnan(float(f[name])) and np.isnan(float(f[name + "_err"]))
         assert "linear in Im" in f[name].attrs["failure_reason"]
+        assert f"{name}_err_boot" not in f.attrs["fit_failures"]  # no error, and no false count
     figures.fig3_collapse(ds, f, tmp_path / "fig3.png")  # draws the line, not a NaN curve
 
 
