@@ -107,10 +107,10 @@ class Numerics:
     n_grains: int = described(200, "number of free grains")
     length_x_d: float = described(10.0, "periodic cell length along the flow, in mean diameters")
     d_over_dx: float = described(8.0, "resolution: mean diameter over lattice spacing")
-    gap_d: float = described(1 / 6, "contact radius minus hydrodynamic radius, over the mean "
+    gap_d: float = described(1 / 7, "contact radius minus hydrodynamic radius, over the mean "
                              "diameter (keeps fluid between touching grains and sets the bed's "
                              "permeability; fixed in d so that the pore geometry does not change "
-                             "with d_over_dx; 1.33 nodes at 8)")
+                             "with d_over_dx; 1.14 nodes at 8; 1/6 before 0.6.0)")
     fluid_height_ratio: float = described(1.25, "height of the fluid domain over the height of the "
                                    "granular column after compaction")
     bulk_rate: float | None = described(1.5, "MRT rate s_e = s_eps of the energy moments (bulk "
@@ -187,12 +187,13 @@ class Numerics:
 
         The gap is physics, not only numerics: it sets the bed's permeability, hence how fast a
         sheared packing draws in the fluid it needs to dilate (:mod:`simulator.scenes.shear_cell`),
-        and how strongly the fluid acts on the grains, hence alpha_v. The default 1/6 is the
-        narrowest gap whose viscous cases d/dx = 8 resolves (below), the closest this
-        resolution gets to the paper's one node at d/dx > 33 (``config/paper.yaml``: gap_d =
-        0.03). Measured
-        2026-12-13 (version 0.3.0, one core per case, 12 strains at most, default numerics
-        otherwise), gap 1/4 against 1/6:
+        and how strongly the fluid acts on the grains, hence alpha_v. The default is the
+        narrowest gap that d/dx = 8 is shown to resolve, the closest this resolution gets to the
+        paper's "at least one fluid node" (at d/dx > 33: ``config/paper.yaml``, gap_d = 0.03):
+        1/6 until 0.5.0, 1/7 (1.14 nodes) since 0.6.0, once both cells of the convergence study
+        showed no resolution offset at 1/7 (last paragraph). One node, 1/8, is not resolved
+        (below). The history, from 1/4 against 1/6, measured 2026-12-13 (version 0.3.0, one
+        core per case, 12 strains at most, default numerics otherwise):
 
         - it drains faster: 0.5 Pa s at 0.56 s-1, 0.2 Pa s at 1.4 s-1 and at 2.8 s-1 / 60 Pa,
           unsteady at 1/6, are steady at 1/4; the whole default campaign with 1/4 had 64
@@ -231,10 +232,14 @@ class Numerics:
         "alpha_v and the gap") alpha_v follows a power law in the gap, exponent near the 3/2 of
         the squeeze film between two disks, and would reach the paper's 2.0 near gap_d = 0.1:
         about three nodes at the paper's resolution, one more reason to try ``gap_d: 0.1``
-        there. 1/7 gives alpha_v = 1.24 +- 0.17, inside the paper's interval, and four packings of
-        the convergence study's viscous cell per level show no resolution offset beyond their
-        scatter (d/dx 8 - 16: mu +0.012 +- 0.014, Phi -0.0036 +- 0.0040): a candidate default,
-        not taken yet (README, "alpha_v and the gap")."""
+        there. 1/7 gave alpha_v = 1.24 +- 0.17 with all 77 cases run (60 steady, 55 fitted).
+        Is 1/7 resolved at d/dx = 8? Four packings (seeds 0-3) of each cell of the convergence
+        study (200 grains), 8 against 16, differences of the four-packing means (ad hoc runs of
+        ``python -m simulator run``, 2026-12-14): viscous (0.1 Pa s, 2.8 s-1, 50 Pa) mu +0.012
+        +- 0.014, Phi -0.0036 +- 0.0040; inertial (water, 0.56 s-1, 20 Pa) mu -0.003 +- 0.007,
+        Phi +0.0025 +- 0.0019 (1.3 sigma, half the run-to-run std 0.0048). No offset beyond the
+        scatter, where 1/8 gave +0.019 in Phi with one packing; and d/dx = 6 (0.86 node) runs
+        both cells. So 1/7 is the default since 0.6.0."""
         return self.gap_d * self.d_over_dx
 
     @property

@@ -122,7 +122,7 @@ def test_the_solid_speed_margin_keeps_the_same_case_in_the_window(tmp_path):
 def test_squeezed_gaps_are_stopped_by_the_monitor(tmp_path, name, where, without_stress_bound):
     """The study's rows whose gap between touching grains is one node or less: the monitor
     stops them with the step, node and quantity; the records up to the last sample are kept
-    and no result file is written. (The default gap_d = 1/6, 1.33 node at d/dx = 8, runs them.)"""
+    and no result file is written. (The default gap_d = 1/7, 1.14 node at d/dx = 8, runs them.)"""
     row = st.run_case(st.BY_NAME[name], tmp_path)
     assert row["status"] == "failed" and row["caught_by"] == "fluid monitor"
     assert FLUID_STOP.search(row["message"]) and where in row["message"]

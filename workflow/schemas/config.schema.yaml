@@ -47,10 +47,10 @@ properties:
         description: 'resolution: mean diameter over lattice spacing'
       gap_d:
         type: number
-        default: 0.16666666666666666
+        default: 0.14285714285714285
         description: contact radius minus hydrodynamic radius, over the mean diameter (keeps fluid
           between touching grains and sets the bed's permeability; fixed in d so that the pore geometry
-          does not change with d_over_dx; 1.33 nodes at 8)
+          does not change with d_over_dx; 1.14 nodes at 8; 1/6 before 0.6.0)
       fluid_height_ratio:
         type: number
         default: 1.25
