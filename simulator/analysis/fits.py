@@ -525,7 +525,13 @@ def write_fits(ds: xr.Dataset, path: str | os.PathLike) -> Path:
 
 
 def compare_with_paper(fits: xr.Dataset) -> list[dict]:
-    """Rows (name, fitted, err, err_cov, err_boot, paper, paper_err, tolerance, within, reason)."""
+    """Rows (name, fitted, err, err_cov, err_boot, paper, paper_err, tolerance, within,
+    determined, reason).
+
+    ``within_tolerance`` is the nominal test of the value. ``determined`` says whether the test
+    means anything: it is False where the constant's error is wider than the tolerance's
+    half-width (e.g. delta_mu = 0.68 +- 2.3 against 0.783 +- 30 %, where Im << b leaves only
+    delta_mu / b measured), so that an undetermined value is neither passed nor failed."""
     rows = []
     for name, (paper, paper_err, tol, kind) in PAPER.items():
         if name not in fits:
@@ -533,18 +539,25 @@ def compare_with_paper(fits: xr.Dataset) -> list[dict]:
         v = float(fits[name])
         if kind == "interval":
             within = tol[0] <= v <= tol[1]
+            half_width = (tol[1] - tol[0]) / 2
             tol_text = f"[{tol[0]}, {tol[1]}]"
         elif kind == "absolute":
             within = abs(v - paper) <= tol
+            half_width = tol
             tol_text = f"± {tol}"
         else:
             within = abs(v - paper) <= tol * abs(paper)
+            half_width = tol * abs(paper)
             tol_text = f"± {100 * tol:.0f} %"
+        err = float(fits[name + "_err"])
         rows.append({
-            "name": name, "fitted": v, "err": float(fits[name + "_err"]),
+            "name": name, "fitted": v, "err": err,
             "err_cov": float(fits[name + "_err_cov"]), "err_boot": float(fits[name + "_err_boot"]),
             "paper": paper, "paper_err": np.nan if paper_err is None else paper_err,
             "tolerance": tol_text, "within_tolerance": bool(within) if np.isfinite(v) else False,
+            # a NaN error (no covariance, no bootstrap) leaves the nominal test standing
+            "determined": not (np.isfinite(v) and err > half_width),
+            "tolerance_half_width": half_width,
             "failure_reason": fits[name].attrs.get("failure_reason", ""),
         })
     return rows

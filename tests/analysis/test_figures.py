@@ -26,6 +26,17 @@ def test_constants_table(tmp_path, synthetic_fits):
     assert float(rows["mu_slope"]["fitted"]) == pytest.approx(float(synthetic_fits["mu_slope"]))
 
 
+def test_constants_table_says_not_determined_rather_than_agrees(tmp_path, synthetic_fits):
+    # delta_mu nominally inside its tolerance but with an error of 2.3 (the default campaign of
+    # 0.5.0: 0.68 +- 2.3 against 0.783 +- 30 %): the table must not call it agreement
+    f = synthetic_fits.copy()
+    f["delta_mu"] = 0.68
+    f["delta_mu_err"] = 2.3
+    rows = {r["name"]: r for r in csv.DictReader(figures.constants_table(f, tmp_path / "c.csv").open())}
+    assert rows["delta_mu"]["verdict"].startswith("not determined: its error 2.3 is wider")
+    assert rows["mu_c"]["verdict"] == "agrees"
+
+
 def test_cost_and_failure_tables(tmp_path, synthetic_paths):
     ds = campaign.aggregate(synthetic_paths[:4], failures=[
         {"case": "c9", "status": "refused", "message": "Mach 0.2 above 0.1"}])

@@ -121,6 +121,21 @@ def test_fits_file_layout(tmp_path, synthetic_fits):
     assert rows["mu_c"]["within_tolerance"] and rows["alpha_v"]["within_tolerance"]
 
 
+def test_a_constant_whose_error_is_wider_than_its_tolerance_is_not_determined(synthetic_fits):
+    # b: paper 0.246 +- 30 %, a half-width of 0.0738. The measured case: delta_mu and b with
+    # errors of 1.4-5.8 where Im << b (the whole case table at gap_d = 1/6 and 1/7).
+    f = synthetic_fits.copy()
+    half_width = 0.30 * 0.246
+    for err, determined in ((2.0 * half_width, False), (0.5 * half_width, True)):
+        f["b_err"] = err
+        rows = {r["name"]: r for r in fits.compare_with_paper(f)}
+        assert rows["b"]["determined"] is determined
+        assert rows["b"]["tolerance_half_width"] == pytest.approx(half_width)
+    # the interval [1, 4] of alpha_v has a half-width of 1.5
+    f["alpha_v_err"] = 1.6
+    assert not {r["name"]: r for r in fits.compare_with_paper(f)}["alpha_v"]["determined"]
+
+
 def test_weighted_fit_refuses_bad_input():
     x = np.geomspace(0.01, 0.3, 10)
     y = rheology.mu_of_Im(x, 0.28, 0.78, 0.25)
