@@ -208,8 +208,8 @@ def constants_table(fits: xr.Dataset, path) -> Path:
         if r["failure_reason"]:
             r["verdict"] = "not fitted: " + r["failure_reason"]
         elif not r["determined"]:
-            r["verdict"] = (f"not determined: its error {r['err']:.3g} is wider than the "
-                            f"tolerance ({r['tolerance_half_width']:.3g})")
+            r["verdict"] = (f"not determined: its error {r['err']:.3g} exceeds the "
+                            f"tolerance's half-width {r['tolerance_half_width']:.3g}")
         else:
             r["verdict"] = "agrees" if r["within_tolerance"] else "misses the tolerance"
     cols = ["name", "fitted", "err", "err_cov", "err_boot", "paper", "paper_err", "tolerance",

@@ -33,7 +33,7 @@ def test_constants_table_says_not_determined_rather_than_agrees(tmp_path, synthe
     f["delta_mu"] = 0.68
     f["delta_mu_err"] = 2.3
     rows = {r["name"]: r for r in csv.DictReader(figures.constants_table(f, tmp_path / "c.csv").open())}
-    assert rows["delta_mu"]["verdict"].startswith("not determined: its error 2.3 is wider")
+    assert rows["delta_mu"]["verdict"].startswith("not determined: its error 2.3 exceeds the tolerance's half-width 0.235")
     assert rows["mu_c"]["verdict"] == "agrees"
 
 
