@@ -44,6 +44,15 @@ Measured bounds (tests/test_units.py and tests/lbm/test_stability_window.py just
   dt, of low-viscosity fluids) were stopped by the density guard (|rho - 1| > 0.1) after
   5000-14000 steps. It bounds dt by dx (beta rho_f / (3 sigma_s))^(1/2); with tau_min it
   limits water at d/dx = 8 to sigma_s <~ 60 Pa, whatever the shear rate.
+- ``COMBINED_STRESS_MAX = 1.25``: the two stress ratios above, each over its own bound, may sum
+  to 1.25 at most. Both are density excursions of the same pore fluid (lubrication pressure
+  and transmitted confinement) and they add. Measured on the default campaign of version 0.6.0
+  (gap_d = 1/7, 76 cases run): where one ratio is at its bound and the other small (water,
+  sum <= 1.08) the peak |rho - 1| was 0.038-0.059; with the viscous one at its bound it rose
+  with the confining one: sums 1.36, 1.36, 1.71 gave 0.064, 0.068, 0.080, and 0.2 Pa s at
+  0.56 s-1 and 50 Pa (sum 1.89) was stopped by the density guard at 0.1018. An excursion of
+  a given pressure scales like dt^2, so at 1.25 that case should peak near 0.1018 x 1.25 /
+  1.89 = 0.067 (an estimate). Only slowly sheared viscous cases reach it.
 """
 from __future__ import annotations
 
@@ -58,6 +67,7 @@ MACH_MAX = 0.1
 VISCOUS_STRESS_MAX = 1e-4
 SOLID_MACH_MAX = 0.05
 CONFINING_STRESS_MAX = 0.05
+COMBINED_STRESS_MAX = 1.25
 CS_LU = math.sqrt(CS2)
 
 
@@ -99,6 +109,7 @@ class StabilityWindow:
     viscous_stress_max: float = VISCOUS_STRESS_MAX
     solid_mach_max: float = SOLID_MACH_MAX
     confining_stress_max: float = CONFINING_STRESS_MAX
+    combined_stress_max: float = COMBINED_STRESS_MAX
 
     def __post_init__(self):
         if not (0.5 < self.tau_min < self.tau_max):
@@ -112,6 +123,9 @@ class StabilityWindow:
             raise ValueError(f"solid_mach_max={self.solid_mach_max} must lie in (0, 1)")
         if not (self.confining_stress_max > 0.0):
             raise ValueError(f"confining_stress_max={self.confining_stress_max} must be > 0")
+        if not (self.combined_stress_max >= 1.0):
+            raise ValueError(f"combined_stress_max={self.combined_stress_max} must be >= 1 (a "
+                             f"sum of two ratios each <= 1; 1 bounds the sum as tightly as each)")
 
 
 @dataclass(frozen=True)
@@ -208,7 +222,9 @@ def fluid_lattice(*, d_si: float, d_over_dx: float, nu_si: float, rho_si: float,
     dt_solid, dt_stress) with dt_Mach = Ma_max c_s dx / u_max, dt_tau_max = (tau_max - 1/2)
     dx^2 / (3 nu), dt_visc = (P_max dx^2 / (3 nu gamma_dot))^(1/2) (``viscous_stress_max``),
     dt_solid = Ma_solid_max c_s dx / u_solid_max and dt_stress = dx (beta rho / (3 sigma))^(1/2)
-    (``confining_stress_max`` = beta). Refused if the
+    (``confining_stress_max`` = beta), and, where both a shear and a stress are given, the sum
+    of the two stress ratios over their bounds at most ``combined_stress_max`` = S:
+    dt_combined = (S / (3 nu gamma_dot / (P_max dx^2) + 3 sigma / (beta rho dx^2)))^(1/2). Refused if the
     resulting tau = 1/2 + 3 nu dt / dx^2 is below tau_min; since at the Mach bound
     tau - 1/2 = 3 nu Ma_max c_s / (u_max dx), the message gives the resolution that fixes it.
     """
@@ -234,10 +250,24 @@ def fluid_lattice(*, d_si: float, d_over_dx: float, nu_si: float, rho_si: float,
         # sigma / (rho c_s^2) <= beta with c_s = dx / (sqrt(3) dt)
         dt_stress = dx * math.sqrt(window.confining_stress_max * rho_si / (3.0 * stress_si))
         dt = min(dt, dt_stress)
+    dt_combined = math.inf
+    if stress_si > 0.0 and gamma_dot_si > 0.0:
+        # Both ratios are density excursions of the same pore fluid, and they add (module doc).
+        load = (3.0 * nu_si * gamma_dot_si / (window.viscous_stress_max * dx**2)
+                + 3.0 * stress_si / (window.confining_stress_max * rho_si * dx**2))
+        dt_combined = math.sqrt(window.combined_stress_max / load)
+        dt = min(dt, dt_combined)
     tau = 0.5 + 3.0 * nu_si * dt / dx**2
     if tau < window.tau_min:
         needed = d_over_dx * (window.tau_min - 0.5) / (tau - 0.5)
-        if dt == dt_stress:  # tau - 1/2 = nu (3 beta rho / sigma)^(1/2) / dx: also ~ 1/dx
+        if dt == dt_combined:  # dt ~ dx as at the stress bound, so tau - 1/2 ~ 1/dx too
+            bound = (f"the combined stress bound (sigma_s / (rho c_s^2)) / "
+                     f"{window.confining_stress_max} + (3 nu dt^2 gamma_dot / dx^2) / "
+                     f"{window.viscous_stress_max} <= {window.combined_stress_max} (sigma_s = "
+                     f"{stress_si:.3g} Pa, nu = {nu_si:.3g} m2 s-1, gamma_dot = "
+                     f"{gamma_dot_si:.3g} s-1, d/dx = {d_over_dx:g})")
+            other = "or a lower confining stress, a lower shear rate or a higher viscosity"
+        elif dt == dt_stress:  # tau - 1/2 = nu (3 beta rho / sigma)^(1/2) / dx: also ~ 1/dx
             bound = (f"the confining-stress bound sigma_s / (rho c_s^2) <= "
                      f"{window.confining_stress_max} (sigma_s = {stress_si:.3g} Pa, nu = "
                      f"{nu_si:.3g} m2 s-1, d/dx = {d_over_dx:g})")

@@ -93,6 +93,42 @@ def test_viscous_stress_bound_limits_the_time_step_of_sheared_viscous_fluids():
         fluid_lattice(**kw, gamma_dot_si=-1.0)
 
 
+def _stress_ratios(lat, nu_si, gamma_dot_si, stress_si):
+    """(viscous, confining) stress ratios of a lattice, each over its own bound."""
+    dt, dx, rho = lat.units.dt_si, lat.units.dx_si, lat.units.rho_si
+    return (3 * nu_si * gamma_dot_si * dt**2 / dx**2 / units.VISCOUS_STRESS_MAX,
+            3 * stress_si * dt**2 / (rho * dx**2) / units.CONFINING_STRESS_MAX)
+
+
+def test_combined_stress_bound_caps_the_sum_of_the_two_stress_ratios():
+    # 0.2 Pa s at 0.56 s-1 and 50 Pa, d/dx = 8: with the two bounds alone the viscous ratio is
+    # at its bound and the confining one at 0.89 of it (sum 1.89; stopped by the density guard
+    # in the 0.6.0 campaign). The combined bound scales both down to sum to 1.25.
+    kw = dict(d_si=2.5e-3, d_over_dx=8, nu_si=2e-4, rho_si=1000.0, u_max_si=0.01,
+              gamma_dot_si=0.56, stress_si=50.0)
+    apart = fluid_lattice(**kw, window=units.StabilityWindow(combined_stress_max=1e9))
+    visc, conf = _stress_ratios(apart, 2e-4, 0.56, 50.0)
+    assert visc == pytest.approx(1.0) and conf == pytest.approx(0.893, abs=0.001)
+    both = fluid_lattice(**kw)
+    assert sum(_stress_ratios(both, 2e-4, 0.56, 50.0)) == pytest.approx(units.COMBINED_STRESS_MAX)
+    assert both.units.dt_si < apart.units.dt_si
+    # water at 0.56 s-1, 20 Pa: the viscous ratio is tiny, the sum stays below 1.25 and dt is
+    # that of the confining bound alone
+    water = dict(kw, nu_si=1e-6, stress_si=20.0)
+    assert (fluid_lattice(**water).units.dt_si
+            == fluid_lattice(**water, window=units.StabilityWindow(combined_stress_max=1e9)).units.dt_si)
+    with pytest.raises(ValueError, match="combined_stress_max"):
+        units.StabilityWindow(combined_stress_max=0.9)
+
+
+def test_combined_stress_bound_names_itself_when_it_refuses():
+    # a moderately viscous fluid at both bounds with a tau_min raised above the tau it gives
+    window = units.StabilityWindow(tau_min=1.4)
+    with pytest.raises(StabilityError, match=r"combined stress bound.*d/dx >= "):
+        fluid_lattice(d_si=2.5e-3, d_over_dx=8, nu_si=2e-4, rho_si=1000.0, u_max_si=0.01,
+                      gamma_dot_si=0.56, stress_si=50.0, window=window)
+
+
 def test_confining_stress_bound_limits_the_time_step_and_names_itself_when_it_refuses():
     from simulator.units import CONFINING_STRESS_MAX, CS_LU, StabilityError, fluid_lattice
 
