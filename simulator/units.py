@@ -52,7 +52,10 @@ Measured bounds (tests/test_units.py and tests/lbm/test_stability_window.py just
   with the confining one: sums 1.36, 1.36, 1.71 gave 0.064, 0.068, 0.080, and 0.2 Pa s at
   0.56 s-1 and 50 Pa (sum 1.89) was stopped by the density guard at 0.1018. An excursion of
   a given pressure scales like dt^2, so at 1.25 that case should peak near 0.1018 x 1.25 /
-  1.89 = 0.067 (an estimate). Only slowly sheared viscous cases reach it.
+  1.89 = 0.067; measured with 0.6.1, it ran, steady, at a peak of 0.055. Only slowly
+  sheared viscous cases reach the sum: 4 of the 77 default cases (1.04-1.23x the steps),
+  and the stability study's 0.75-node gap, which the density guard stopped before and which
+  now runs at a peak of 0.052.
 """
 from __future__ import annotations
 
