@@ -65,6 +65,7 @@ ETA_WATER = 1.0e-3  # Pa s, the paper's eta_w
 RHO_WATER = 1000.0  # kg m-3
 
 DRIVES = ("rough_top", "fluid_boundary")
+DRAINS = ("both", "top")
 
 
 def _positive(obj, *names):
@@ -139,6 +140,12 @@ class Numerics:
                            "top wall moving with the fluid's Couette profile, the default) or "
                            "'fluid_boundary' (the paper's literal set-up: a flat frictionless top "
                            "wall, the gradient imposed on the fluid only)")
+    drain: str = described("top", "faces of the granular column open to clear fluid: 'top' (the "
+                           "paper's: the rough bottom layer is stuck to the box floor, so a "
+                           "dilating bed draws fluid in through the top wall only) or 'both' "
+                           "(since 0.6.2: the bottom layer stands on a clear fluid layer held at "
+                           "the pressure of the clear fluid above, so the fluid comes in through "
+                           "both faces; shear_cell.DrainedFloor)")
     seed: int = described(0, "random seed of the packing")
 
     def __post_init__(self):
@@ -156,6 +163,8 @@ class Numerics:
             raise ValueError(f"key 'mu_s' must be >= 0, got {self.mu_s!r}")
         if self.drive not in DRIVES:
             raise ValueError(f"key 'drive' must be one of {DRIVES}, got {self.drive!r}")
+        if self.drain not in DRAINS:
+            raise ValueError(f"key 'drain' must be one of {DRAINS}, got {self.drain!r}")
         if not (isinstance(self.excluded_layers, int) and self.excluded_layers >= 0):
             raise ValueError(f"key 'excluded_layers' must be an integer >= 0, got {self.excluded_layers!r}")
         for name in ("ramp_strain", "transient_strain"):

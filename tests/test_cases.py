@@ -26,6 +26,7 @@ def test_round_trip_through_a_mapping_keeps_only_changed_numerics():
     ({"physical": {"viscosity": 1}}, "unknown key 'physical.viscosity'"),
     ({"physical": {}, "numerics": {"restitution": 1.5}}, "restitution"),
     ({"physical": {}, "numerics": {"tau_min": 0.5}}, "tau_min"),
+    ({"physical": {}, "numerics": {"drain": "bottom"}}, "key 'drain' must be one of"),
     ({"physical": {}, "extra": 1}, "unknown key 'extra'"),
     ({"numerics": {}}, "missing key 'physical'"),
 ])

@@ -99,8 +99,10 @@ class CellGeometry:
 
 def shear_cell(n_grains: int, length_x: float, d_mean: float, rho_s: float, law: np.ndarray,
                sigma_s: float, rng: np.random.Generator, top: int = wl.ROUGH,
-               loose_fraction: float = 0.4, dt_fraction: float | None = None) -> CellGeometry:
-    """Bottom glued layer, n_grains free grains placed at random, top wall above them.
+               loose_fraction: float = 0.4, dt_fraction: float | None = None,
+               y_base: float = 0.0) -> CellGeometry:
+    """Bottom glued layer (standing on the line y = y_base), n_grains free grains placed at
+    random, top wall above them.
 
     top = walls.ROUGH: a glued grain layer (dry shear); walls.PLANE: a flat wall. The wall mass
     is the mass of one layer of grains across the cell (rho_s L d), a choice that lets it follow
@@ -112,7 +114,7 @@ def shear_cell(n_grains: int, length_x: float, d_mean: float, rho_s: float, law:
                     ("sigma_s", sigma_s)):
         if not v > 0:
             raise ValueError(f"{name} must be > 0 (got {v})")
-    bottom = glued_layer(length_x, d_mean, 0.0, BOTTOM, rng)
+    bottom = glued_layer(length_x, d_mean, y_base, BOTTOM, rng)
     y_bottom = float(np.max(bottom.pos[:, 1] + bottom.radius))
     radius = 0.5 * polydisperse_diameters(n_grains, d_mean, rng)
     height = np.sum(np.pi * radius**2) / (loose_fraction * length_x)

@@ -59,6 +59,18 @@ the default campaign at sigma_n = 1.2-14 sigma_s and gamma_dot in the control vo
 of the imposed one, so that their (Im, mu, Phi) were transients at Iv <= 0.01 whatever the
 imposed Iv. ``max_strain`` bounds the cost; a case that does not drain within it is flagged,
 and the fits leave it out.
+
+Where the suction sits (drain path). Time-averaged over strains 2-6 of 0.2 Pa s, 2.8 s-1,
+20 Pa (ad hoc profile per diameter of height, 2026-12-14): the fluid pressure falls from the
+clear fluid's through the top wall layer (-0.8 sigma_s just below it) to -5.4 sigma_s at the
+sealed floor, a Darcy profile of inflow through the top alone. ``numerics.drain: both``
+(:class:`DrainedFloor`, since 0.6.2, not the default) stands the column on a clear layer
+connected to the clear fluid above, so the fluid comes in through both faces: the profile
+becomes symmetric, the bed dilates about twice as fast (the tiny viscous cell of
+tests/scenes/test_shear_cell.py: the wall rose 2.1x as far in one strain), and of the
+campaign's 0.2 Pa s cases at 1.4 s-1 and 50 Pa, not steady within 30 strains with 'top',
+is steady at 16.5; at 2.8 s-1 and 20 Pa the suction at strain 8 is 0.54 sigma_s against
+1.59 (neither steady within 30). It costs about 20 % more lattice nodes.
 """
 from __future__ import annotations
 
@@ -91,7 +103,7 @@ FLUID_QUANTITIES = {
     "sigma_fluid_xy": ("Pa", "fluid viscous shear stress in the control volume"),
     "Iv": ("1", "viscous number eta_f gamma_dot / sigma_n"),
     "St": ("1", "Stokes number I^2 / Iv"),
-    "wall_height": ("m", "height of the top wall"),
+    "wall_height": ("m", "height of the top wall above the base of the bottom grain layer"),
     "pore_pressure": ("Pa", "mean fluid pressure in the control volume minus that of the clear "
                       "fluid above the top wall (suction of a dilating packing, < 0)"),
 }
@@ -101,6 +113,9 @@ QUANTITIES = {**dry_shear.QUANTITIES, **FLUID_QUANTITIES}
 MONITOR = {
     "fluid_mass": ("1", "fluid mass, sum of rho over the fluid nodes (lattice units)"),
     "fluid_nodes": ("1", "number of fluid nodes (changes as grains cover and uncover nodes)"),
+    "floor_inflow": ("1", "fluid mass the drained floor has moved from the clear fluid above "
+                     "the column to the layer below it so far (drain: both; 0 otherwise), "
+                     "lattice units"),
     "rho_dev_max": ("1", "largest |rho/rho_f - 1| over the fluid nodes"),
     "mach_fluid_max": ("1", "largest fluid Mach number |u|/c_s"),
     "mach_grain_max": ("1", "largest free-grain Mach number |U|/c_s"),
@@ -115,31 +130,66 @@ def load(mapping: dict) -> Case:
 @dataclass(frozen=True)
 class CouetteDrive:
     """Plane Couette u(y) = a gamma_dot (y - y_ref) on both phases (see the module docstring),
-    a = min(1, strain / ramp_strain): imposed on the bottom lattice wall and the glued bottom
-    grains (y = 0), the top of the fluid domain (y = H) and the rough top wall (y = y_wall)."""
+    a = min(1, strain / ramp_strain): imposed on the bottom lattice wall (y = 0), the glued
+    bottom grains (y = y_floor), the top of the fluid domain (y = H) and the rough top wall
+    (y = y_wall)."""
 
     gamma_dot: float  # s-1
     height_si: float  # fluid domain height H [m]
     ramp_strain: float
     y_ref_si: float  # height where the velocity vanishes [m]
+    y_floor_si: float = 0.0  # base of the glued bottom layer [m] (> 0: clear fluid below it)
 
     def factor(self, strain: float) -> float:
         return 1.0 if self.ramp_strain <= 0 else min(1.0, strain / self.ramp_strain)
 
-    def velocities(self, strain: float, y_wall: float) -> tuple[float, float, float]:
-        """(bottom, top of fluid, top granular wall) x-velocities [m s-1]."""
-        g = self.factor(strain) * self.gamma_dot
-        return -g * self.y_ref_si, g * (self.height_si - self.y_ref_si), g * (y_wall - self.y_ref_si)
+    def velocity(self, strain: float, y_si: float) -> float:
+        """x-velocity of the imposed profile at height y [m s-1]."""
+        return self.factor(strain) * self.gamma_dot * (y_si - self.y_ref_si)
 
     def apply(self, c: coupled.Coupling, s: coupled.CoupledState, strain: float) -> coupled.Coupling:
         """Set the wall and glued-grain velocities for the coming chunk; returns the coupling
         with the fluid boundaries at the new wall speeds."""
-        u_bottom, u_top, u_wall = self.velocities(strain, s.dem.wall.y)
         p = s.dem.particles
-        p.vel[p.kind == BOTTOM, 0] = u_bottom
-        s.dem.wall.set_velocity_x(u_wall)
-        b = make_boundaries("walls", c.units.velocity_lu(u_bottom), c.units.velocity_lu(u_top))
+        p.vel[p.kind == BOTTOM, 0] = self.velocity(strain, self.y_floor_si)
+        s.dem.wall.set_velocity_x(self.velocity(strain, s.dem.wall.y))
+        b = make_boundaries("walls", c.units.velocity_lu(self.velocity(strain, 0.0)),
+                            c.units.velocity_lu(self.velocity(strain, self.height_si)))
         return replace(c, fluid=replace(c.fluid, boundaries=b))
+
+
+@dataclass(frozen=True)
+class DrainedFloor:
+    """The clear fluid layer below the bottom grains connected to the clear fluid above the
+    top wall (``drain: both``): after every sample, mass moves between the two so that both
+    have their common mean density (and so pressure).
+
+    Why: the box is closed, so a clear layer below the column has a fixed volume and cannot
+    feed a dilating bed by itself (measured, 0.2 Pa s, 2.8 s-1, 20 Pa, strains 2-6: it sat at
+    the bed's suction, -4.1 sigma_s). Adding mass to it alone compresses the whole box instead
+    (the fluid volume is fixed: the same case gained 6.8 % of its mass and a density
+    deviation of 0.076 in 30 strains), so the mass is taken from the clear fluid above, as a
+    pipe between the two would: the total is conserved. Each region's populations are scaled,
+    which keeps every node's velocity; ``floor_inflow`` in the time series counts the mass
+    moved to the lower layer."""
+
+    n_rows: int  # interior rows 0 .. n_rows - 1 lie below the base of the bottom grain layer
+
+    def refill(self, s: coupled.CoupledState, clear_from_si: float, dx_si: float) -> float:
+        """Bring the layer below and the clear fluid above ``clear_from_si`` to their common
+        mean density; returns the mass moved to the layer below (lattice units)."""
+        f, nx = s.fluid.f, s.fluid.nx
+        ny = f.shape[1] - 2
+        first_clear = int(math.ceil(clear_from_si / dx_si - 0.5)) + 1  # padded row index
+        if first_clear > ny:
+            return 0.0
+        below = f[:, 1:1 + self.n_rows, 1:nx + 1]
+        above = f[:, first_clear:ny + 1, 1:nx + 1]
+        m_below, m_above = float(below.sum()), float(above.sum())
+        common = (m_below + m_above) / (below[0].size + above[0].size)
+        f[:, 1:1 + self.n_rows, 1:nx + 1] = below * (common * below[0].size / m_below)
+        f[:, first_clear:ny + 1, 1:nx + 1] = above * (common * above[0].size / m_above)
+        return common * below[0].size - m_below
 
 
 @dataclass(frozen=True)
@@ -157,6 +207,7 @@ class Cell:
     planned_samples: int  # ramp + transient + averaging: the steady test starts here
     compaction_steps: int
     n_slices: int  # slices of the control volume for the velocity profile (about one d each)
+    floor: DrainedFloor | None = None  # drain: both
 
 
 def lattice_width(case: Case) -> int:
@@ -182,23 +233,38 @@ def lattice_width(case: Case) -> int:
 SOLID_SPEED_MARGIN_D = 10.0
 
 
-def plan_lattice(case: Case, column_height_si: float) -> tuple[units.FluidLattice, int, int, float]:
-    """(fluid lattice, ny, nx, fluid height) for a column of the given height; refuses a case
-    outside the stability window (StabilityError names the bound and the fix).
+def floor_height(case: Case) -> float:
+    """Height of the glued bottom layer's base above the box floor [m]: 0 with ``drain: top``
+    (the paper's); with ``drain: both`` the clear fluid above the column, (fluid_height_ratio -
+    1) times its estimated height, is put below it too and held at the clear fluid's pressure
+    (:class:`DrainedFloor`), so that a dilating bed draws fluid in through both faces: half
+    the drainage path (a consolidation time scales like its square)."""
+    nm = case.numerics
+    if nm.drain == "top":
+        return 0.0
+    return (nm.fluid_height_ratio - 1.0) * estimated_column_height(case)
 
-    Fastest fluid: the top of the domain, gamma_dot (H - h/2); fastest solid: the wall
-    layers' gamma_dot h/2 plus :data:`SOLID_SPEED_MARGIN_D` d gamma_dot (the free grains
-    outrun the walls)."""
+
+def plan_lattice(case: Case, column_height_si: float) -> tuple[units.FluidLattice, int, int, float]:
+    """(fluid lattice, ny, nx, fluid height) for a column of the given height (from the base of
+    the bottom layer to the top wall) standing at :func:`floor_height`; refuses a case outside
+    the stability window (StabilityError names the bound and the fix).
+
+    Fastest fluid: the farther end of the domain from the column's mid-height y_ref, where
+    the velocity vanishes; fastest solid: the wall layers' gamma_dot h/2 plus
+    :data:`SOLID_SPEED_MARGIN_D` d gamma_dot (the free grains outrun the walls)."""
     ph, nm = case.physical, case.numerics
     dx = ph.d_mean / nm.d_over_dx
     nx = lattice_width(case)
-    ny = int(math.ceil(nm.fluid_height_ratio * column_height_si / dx))
+    floor = floor_height(case)
+    ny = int(math.ceil((floor + nm.fluid_height_ratio * column_height_si) / dx))
     height = ny * dx
-    y_ref = 0.5 * column_height_si
+    y_ref = floor + 0.5 * column_height_si
+    half = 0.5 * column_height_si
     lat = units.fluid_lattice(d_si=ph.d_mean, d_over_dx=nm.d_over_dx, nu_si=ph.nu_f,
-                              rho_si=ph.rho_f, u_max_si=ph.gamma_dot * (height - y_ref),
+                              rho_si=ph.rho_f, u_max_si=ph.gamma_dot * max(height - y_ref, y_ref),
                               gamma_dot_si=ph.gamma_dot,
-                              u_solid_max_si=ph.gamma_dot * (y_ref + SOLID_SPEED_MARGIN_D * ph.d_mean),
+                              u_solid_max_si=ph.gamma_dot * (half + SOLID_SPEED_MARGIN_D * ph.d_mean),
                               stress_si=ph.sigma_s, window=nm.window)
     return lat, ny, nx, height
 
@@ -220,9 +286,12 @@ def build(case: Case, progress=None) -> Cell:
                        plane=ct.PairLaw(kn, nm.restitution, 0.0))
     length_x = lattice_width(case) * ph.d_mean / nm.d_over_dx
     top = wl.ROUGH if nm.drive == "rough_top" else wl.PLANE
-    cell = shear_cell(nm.n_grains, length_x, ph.d_mean, ph.rho_s, law, ph.sigma_s, rng, top=top)
+    floor = floor_height(case)
+    cell = shear_cell(nm.n_grains, length_x, ph.d_mean, ph.rho_s, law, ph.sigma_s, rng, top=top,
+                      y_base=floor)
     dem, compaction_steps = compact(cell)
-    lat, ny, nx, height = plan_lattice(case, float(dem.wall.y))
+    column = float(dem.wall.y) - floor
+    lat, ny, nx, height = plan_lattice(case, column)
     if progress:
         progress(f"shear_cell {case.key}: {nm.n_grains} grains, lattice {nx} x {ny}, tau = "
                  f"{lat.tau:.4f}, Ma = {lat.mach:.3f}, dt = {lat.units.dt_si:.3e} s")
@@ -230,14 +299,17 @@ def build(case: Case, progress=None) -> Cell:
     fluid = Fluid(rates, make_boundaries("walls"))
     c, s = coupled.build(fluid, FluidState.uniform(ny, nx), lat.units, dem.particles, law,
                          gap_lu=nm.gap_lu, wall=dem.wall)
-    drive = CouetteDrive(ph.gamma_dot, height, nm.ramp_strain, 0.5 * float(dem.wall.y))
+    drive = CouetteDrive(ph.gamma_dot, height, nm.ramp_strain, floor + 0.5 * column, floor)
     steps_per_sample = max(1, int(round(nm.sample_strain / (ph.gamma_dot * lat.units.dt_si))))
     planned = max(1, int(math.ceil(nm.planned_strain / nm.sample_strain)))
     n_samples = max(planned, int(math.ceil(nm.max_strain / nm.sample_strain)))
     cv = control_volume(case, s)
     n_slices = max(int(round((cv.y1 - cv.y0) / ph.d_mean)), 3)
+    drained = None
+    if nm.drain == "both":
+        drained = DrainedFloor(max(1, int(math.floor(floor / lat.units.dx_si))))
     return Cell(case, c, s, drive, lat, (ny, nx), steps_per_sample, n_samples, planned,
-                compaction_steps, n_slices)
+                compaction_steps, n_slices, drained)
 
 
 def check(case: Case) -> str:
@@ -323,7 +395,7 @@ def sample(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState) -> dict:
     iv = ph.eta_f * abs(row["gamma_dot"]) / row["sigma_n"] if row["sigma_n"] > 0 else math.nan
     row["Iv"] = iv
     row["St"] = row["I"] ** 2 / iv if iv > 0 else math.nan
-    row["wall_height"] = float(s.dem.wall.y)
+    row["wall_height"] = float(s.dem.wall.y) - cell.drive.y_floor_si
     row.update(health(cell, c, s, contacts))
     return row
 
@@ -353,7 +425,7 @@ def health(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState,
 def planned_solid_mach(cell: Cell) -> float:
     """Mach number of the glued wall layers at gamma_dot h/2 (:func:`plan_lattice` holds
     gamma_dot (h/2 + SOLID_SPEED_MARGIN_D d) to :data:`simulator.units.SOLID_MACH_MAX`)."""
-    u = cell.case.physical.gamma_dot * cell.drive.y_ref_si
+    u = cell.case.physical.gamma_dot * (cell.drive.y_ref_si - cell.drive.y_floor_si)
     return cell.lattice.units.velocity_lu(u) / units.CS_LU
 
 
@@ -378,7 +450,9 @@ def monitor_record(cell: Cell, start: dict, rows, shear_wall_s: float) -> dict:
         return float(np.nan if np.isnan(values).any() else values.max())
 
     return dict(mass_drift=float(drift[-1]), mass_drift_max=float(np.abs(drift).max()),
-                **{name: top(name) for name in MONITOR if name not in ("fluid_mass", "fluid_nodes")},
+                floor_inflow=float(rows[-1]["floor_inflow"]) / m0 if rows else 0.0,
+                **{name: top(name) for name in MONITOR
+                   if name not in ("fluid_mass", "fluid_nodes", "floor_inflow")},
                 mach_solid_planned=planned_solid_mach(cell), mach_fluid_planned=cell.lattice.mach,
                 tau=cell.lattice.tau, strain=float(strain), samples=len(rows),
                 time_per_strain=shear_wall_s / strain if strain > 0 else float("nan"))
@@ -419,7 +493,12 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=print) -
         for _ in range(n_chunks):
             c = cell.drive.apply(c, s, s.step * strain_per_step)
             s = coupled.advance(c, s, cell.steps_per_sample)
+            inflow = rows[-1]["floor_inflow"] if rows else 0.0
+            if cell.floor is not None:
+                inflow += cell.floor.refill(s, float(s.dem.wall.y) + case.physical.d_mean,
+                                            c.units.dx_si)
             row = sample(cell, c, s)
+            row["floor_inflow"] = inflow
             row["strain"] = s.step * strain_per_step
             row["time"] = s.step * dt
             rows.append(row)

@@ -171,7 +171,21 @@ def test_the_papers_literal_drive_does_not_shear_the_grains(tmp_path, reference)
     assert float(rough["gamma_dot"]) > 0.5 and float(rough["mu"]) > 0.1
 
 
-def test_a_viscous_packing_that_dilates_puts_its_pore_fluid_in_suction(tmp_path):
+def viscous_run(root, **numerics):
+    """The tiny cell at eta_f = 1 Pa s (eta_f gamma_dot / sigma_s = 0.02), one strain."""
+    case = write_case(root / "case.yaml", physical={"eta_f": 1.0},
+                      numerics={"max_strain": 1.0, **numerics})
+    proc = run(case, "--out", root / "out")
+    assert proc.returncode == 0, proc.stderr
+    return xr.open_dataset(root / "out" / "timeseries.nc")
+
+
+@pytest.fixture(scope="module")
+def viscous_top(tmp_path_factory):
+    return viscous_run(tmp_path_factory.mktemp("viscous_top"))
+
+
+def test_a_viscous_packing_that_dilates_puts_its_pore_fluid_in_suction(viscous_top):
     # Pore-pressure feedback (shear_cell docstring): at eta_f gamma_dot / sigma_s = 0.02 the
     # sheared packing dilates faster than the fluid can flow in through the bed, so the pore
     # fluid is in suction and the grain skeleton carries sigma_s plus that suction. Measured on
@@ -179,10 +193,7 @@ def test_a_viscous_packing_that_dilates_puts_its_pore_fluid_in_suction(tmp_path)
     # higher; with eta_f = 0.01 Pa s the suction averages 0.0 +- 0.2 sigma_s. Bounds: suction
     # > 0.5 sigma_s, and sigma_n - sigma_s equal to it within a factor 2 (the lift and the
     # fluid's own normal stresses make up the rest), the column rising.
-    case = write_case(tmp_path / "case.yaml", physical={"eta_f": 1.0}, numerics={"max_strain": 1.0})
-    proc = run(case, "--out", tmp_path / "out")
-    assert proc.returncode == 0, proc.stderr
-    ts = xr.open_dataset(tmp_path / "out" / "timeseries.nc")
+    ts = viscous_top
     shear = ts["strain"].values > 0.2
     suction = -float(np.mean(ts["pore_pressure"].values[shear])) / 50.0
     excess = float(np.mean(ts["sigma_n"].values[shear])) / 50.0 - 1.0
@@ -191,3 +202,71 @@ def test_a_viscous_packing_that_dilates_puts_its_pore_fluid_in_suction(tmp_path)
     assert 0.5 < excess / suction < 2.0
     wall = ts["wall_height"].values
     assert wall[-1] > wall[0] + 0.1 * 2.5e-3
+
+
+def test_drain_both_stands_the_column_on_a_clear_layer_sheared_like_the_rest():
+    """drain: both lifts the column by the clear height above it (estimated before compaction),
+    adds those rows to the lattice and keeps the imposed Couette profile: the glued bottom
+    grains move at -gamma_dot h/2 about the column's mid-height, as with drain: top."""
+    from simulator.dem.particles import BOTTOM
+    top, both = tiny_cell(), tiny_cell(drain="both")
+    assert top.floor is None and top.drive.y_floor_si == 0.0
+    floor = both.drive.y_floor_si
+    d = 2.5e-3
+    assert both.floor is not None and floor > 0.5 * d
+    p = both.state.dem.particles
+    glued = p.kind == BOTTOM
+    assert np.min(p.pos[glued, 1] - p.radius[glued]) == pytest.approx(floor, abs=1e-12)
+    column = float(both.state.dem.wall.y) - floor
+    assert both.drive.y_ref_si == pytest.approx(floor + 0.5 * column, rel=1e-12)
+    assert both.drive.velocity(1.0, floor) == pytest.approx(-1.0 * 0.5 * column, rel=1e-12)
+    dx = d / 6.0
+    assert both.floor.n_rows == int(floor / dx) and both.shape[0] - top.shape[0] >= both.floor.n_rows - 2
+
+
+def test_the_drained_floor_moves_mass_between_the_clear_layers_and_conserves_it():
+    """refill brings the layer below the column and the clear fluid above it to their common
+    mean density, taking the mass from above (the box's fluid volume is fixed), and keeps each
+    node's velocity: total mass to round-off, velocities to 1e-12."""
+    from simulator.lbm import fields
+    from simulator.lbm.lattice import EX
+    cell = tiny_cell(drain="both")
+    s, nx = cell.state, cell.state.fluid.nx
+    f = s.fluid.f
+    n = cell.floor.n_rows
+    f[:, 1:1 + n, 1:nx + 1] *= 0.97  # a layer in suction, as a dilating bed leaves it
+    f[:, 1:1 + n, 1:nx + 1] += 1e-3 * fields.equilibrium(np.ones((n, nx)), np.full((n, nx), 0.01),
+                                                         np.zeros((n, nx)))
+    interior = f[:, 1:-1, 1:nx + 1]
+
+    def velocity(a):
+        rho = a.sum(axis=0)
+        return (a * EX[:, None, None]).sum(axis=0) / rho
+
+    u0, mass0 = velocity(interior), float(interior.sum())
+    clear_from = float(s.dem.wall.y) + 2.5e-3
+    moved = cell.floor.refill(s, clear_from, cell.coupling.units.dx_si)
+    interior = f[:, 1:-1, 1:nx + 1]
+    assert float(interior.sum()) == pytest.approx(mass0, rel=1e-13)
+    assert moved > 0
+    y = (np.arange(interior.shape[1]) + 0.5) * cell.coupling.units.dx_si
+    rho = interior.sum(axis=0)
+    assert rho[:n].mean() == pytest.approx(rho[y > clear_from].mean(), rel=1e-13)
+    np.testing.assert_allclose(velocity(interior), u0, rtol=0, atol=1e-12)
+
+
+def test_a_drained_floor_lets_the_viscous_packing_dilate_faster(tmp_path, viscous_top):
+    """Fluid through both faces of the column (drain: both): the same suction drives the
+    Darcy flow over half the path, so the bed takes its fluid in faster and dilates faster.
+    At equal suction the flux would be 4x (path squared); the suction falls as the bed
+    dilates, so less: measured on this cell over 1 strain, the wall rose 0.50 d against 0.235 d
+    (2.1x) at mean suctions of 1.17 and 1.30 sigma_s. Bound: 1.5x, and the total fluid mass
+    conserved (the mass is moved from the clear fluid above, never added)."""
+    both = viscous_run(tmp_path, drain="both")
+    rise = {name: float(ts["wall_height"].values[-1] - ts["wall_height"].values[0])
+            for name, ts in (("top", viscous_top), ("both", both))}
+    assert rise["both"] > 1.5 * rise["top"] > 0
+    assert float(both["floor_inflow"].values[-1]) > 0
+    assert float(np.all(viscous_top["floor_inflow"].values == 0.0))
+    record = json.loads((tmp_path / "out" / "run.json").read_text())
+    assert abs(record["monitor"]["mass_drift_max"]) < 1e-10

@@ -118,6 +118,17 @@ properties:
         enum:
         - rough_top
         - fluid_boundary
+      drain:
+        type: string
+        default: top
+        description: 'faces of the granular column open to clear fluid: ''top'' (the paper''s: the
+          rough bottom layer is stuck to the box floor, so a dilating bed draws fluid in through the
+          top wall only) or ''both'' (since 0.6.2: the bottom layer stands on a clear fluid layer
+          held at the pressure of the clear fluid above, so the fluid comes in through both faces;
+          shear_cell.DrainedFloor)'
+        enum:
+        - top
+        - both
       seed:
         type: integer
         default: 0
