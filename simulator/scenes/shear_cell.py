@@ -66,7 +66,8 @@ clear fluid's through the top wall layer (-0.8 sigma_s just below it) to -5.4 si
 sealed floor, a Darcy profile of inflow through the top alone. ``numerics.drain: both``
 (:class:`DrainedFloor`, since 0.6.2, not the default) stands the column on a clear layer
 connected to the clear fluid above, so the fluid comes in through both faces: the profile
-becomes symmetric, the bed dilates about twice as fast (the tiny viscous cell of
+becomes symmetric (same case and strains: -1.3 sigma_s at mid-height, both clear layers
+within 0.012 sigma_s of each other), the bed dilates about twice as fast (the tiny viscous cell of
 tests/scenes/test_shear_cell.py: the wall rose 2.1x as far in one strain), and of the
 campaign's 0.2 Pa s cases at 1.4 s-1 and 50 Pa, not steady within 30 strains with 'top',
 is steady at 16.5; at 2.8 s-1 and 20 Pa the suction at strain 8 is 0.54 sigma_s against
