@@ -180,16 +180,16 @@ class DrainedFloor:
         """Bring the layer below and the clear fluid above ``clear_from_si`` to their common
         mean density; returns the mass moved to the layer below (lattice units)."""
         f, nx = s.fluid.f, s.fluid.nx
-        ny = f.shape[1] - 2
-        first_clear = int(math.ceil(clear_from_si / dx_si - 0.5)) + 1  # padded row index
-        if first_clear > ny:
+        interior = f[:, 1:-1, 1:nx + 1]  # a view: scaling it scales the state
+        clear = (np.arange(interior.shape[1]) + 0.5) * dx_si > clear_from_si  # row centres
+        if not clear.any():
             return 0.0
-        below = f[:, 1:1 + self.n_rows, 1:nx + 1]
-        above = f[:, first_clear:ny + 1, 1:nx + 1]
+        first = int(np.argmax(clear))  # the clear rows run to the top of the domain
+        below, above = interior[:, :self.n_rows], interior[:, first:]
         m_below, m_above = float(below.sum()), float(above.sum())
         common = (m_below + m_above) / (below[0].size + above[0].size)
-        f[:, 1:1 + self.n_rows, 1:nx + 1] = below * (common * below[0].size / m_below)
-        f[:, first_clear:ny + 1, 1:nx + 1] = above * (common * above[0].size / m_above)
+        interior[:, :self.n_rows] = below * (common * below[0].size / m_below)
+        interior[:, first:] = above * (common * above[0].size / m_above)
         return common * below[0].size - m_below
 
 
@@ -306,9 +306,7 @@ def build(case: Case, progress=None) -> Cell:
     n_samples = max(planned, int(math.ceil(nm.max_strain / nm.sample_strain)))
     cv = control_volume(case, s)
     n_slices = max(int(round((cv.y1 - cv.y0) / ph.d_mean)), 3)
-    drained = None
-    if nm.drain == "both":
-        drained = DrainedFloor(max(1, int(math.floor(floor / lat.units.dx_si))))
+    drained = DrainedFloor(max(1, int(floor / lat.units.dx_si))) if nm.drain == "both" else None
     return Cell(case, c, s, drive, lat, (ny, nx), steps_per_sample, n_samples, planned,
                 compaction_steps, n_slices, drained)
 
@@ -345,6 +343,12 @@ def check(case: Case) -> str:
         f"run: {strain:g} strain = {steps} lattice steps (longer, up to {nm.max_strain:g} strain, "
         f"until steady); estimated cost ~{cost:.3g} s (at most ~{most:.3g} s) on one core at "
         f"{COUPLED_MLUPS:g} coupled MLUPS (DEM included)"])
+
+
+def clear_fluid_from(case: Case, s: coupled.CoupledState) -> float:
+    """Height above which the fluid is clear [m]: a diameter above the top wall, past the
+    rough wall's hanging grains."""
+    return float(s.dem.wall.y) + case.physical.d_mean
 
 
 def fluid_measures(c: coupled.Coupling, s: coupled.CoupledState, cv: packing.ControlVolume,
@@ -392,7 +396,7 @@ def sample(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState) -> dict:
     edges = np.linspace(cv.y0, cv.y1, cell.n_slices + 1)
     _, row["profile_u"] = profile.velocity_profile(s.dem.particles, edges)
     row["sigma_fluid_xy"], row["pore_pressure"] = fluid_measures(
-        c, s, cv, float(s.dem.wall.y) + ph.d_mean)
+        c, s, cv, clear_fluid_from(cell.case, s))
     iv = ph.eta_f * abs(row["gamma_dot"]) / row["sigma_n"] if row["sigma_n"] > 0 else math.nan
     row["Iv"] = iv
     row["St"] = row["I"] ** 2 / iv if iv > 0 else math.nan
@@ -496,8 +500,7 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=print) -
             s = coupled.advance(c, s, cell.steps_per_sample)
             inflow = rows[-1]["floor_inflow"] if rows else 0.0
             if cell.floor is not None:
-                inflow += cell.floor.refill(s, float(s.dem.wall.y) + case.physical.d_mean,
-                                            c.units.dx_si)
+                inflow += cell.floor.refill(s, clear_fluid_from(case, s), c.units.dx_si)
             row = sample(cell, c, s)
             row["floor_inflow"] = inflow
             row["strain"] = s.step * strain_per_step

@@ -267,6 +267,6 @@ def test_a_drained_floor_lets_the_viscous_packing_dilate_faster(tmp_path, viscou
             for name, ts in (("top", viscous_top), ("both", both))}
     assert rise["both"] > 1.5 * rise["top"] > 0
     assert float(both["floor_inflow"].values[-1]) > 0
-    assert float(np.all(viscous_top["floor_inflow"].values == 0.0))
+    assert np.all(viscous_top["floor_inflow"].values == 0.0)
     record = json.loads((tmp_path / "out" / "run.json").read_text())
     assert abs(record["monitor"]["mass_drift_max"]) < 1e-10
