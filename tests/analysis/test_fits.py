@@ -146,6 +146,17 @@ def test_weighted_fit_refuses_bad_input():
         lsq.weighted_fit(lsq.EQ2, x, y, np.full_like(x, 0.01))
 
 
+def test_an_unconstrained_exponent_fit_is_a_fit_error_not_a_lapack_failure():
+    # cn flat in Φ (as in the 5 cases of the smoke campaign with drain: both): the divergence
+    # exponent runs to ~0 and Φc onto max Φ, where the effective-variance derivative of
+    # log cn is not finite; that must be the fit's own FitError (recorded, the campaign goes
+    # on), not numpy's LinAlgError from NaN weights (which stopped the smoke chain).
+    phi = np.array([0.780, 0.785, 0.790, 0.795, 0.800, 0.805])
+    cn = 50.0 * (1 + 0.01 * np.array([1, -1, 1, -1, 1, -1]))
+    with pytest.raises(FitError, match="not finite"):
+        lsq.weighted_fit(lsq.EQ6_EXPONENT, phi, np.log(cn), np.full(6, 0.05), np.full(6, 0.005))
+
+
 def test_eq6_and_eq7_are_eqs2_and_3_in_the_viscous_view():
     # cn = 1/Im², ct = μ/Im² with Im from eq. (3) inverted (Sec. IV): identities, not fits.
     Im = np.geomspace(0.01, 0.5, 7)
