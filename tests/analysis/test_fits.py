@@ -153,7 +153,7 @@ def test_an_unconstrained_exponent_fit_is_a_fit_error_not_a_lapack_failure():
     # on), not numpy's LinAlgError from NaN weights (which stopped the smoke chain).
     phi = np.array([0.780, 0.785, 0.790, 0.795, 0.800, 0.805])
     cn = 50.0 * (1 + 0.01 * np.array([1, -1, 1, -1, 1, -1]))
-    with pytest.raises(FitError, match="not finite"):
+    with pytest.raises(FitError, match="not finite"), np.errstate(divide="ignore", invalid="ignore"):
         lsq.weighted_fit(lsq.EQ6_EXPONENT, phi, np.log(cn), np.full(6, 0.05), np.full(6, 0.005))
 
 
