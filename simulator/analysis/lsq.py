@@ -215,9 +215,10 @@ def _solve(form, x, y, sy, sx):
         p = form.from_linear(c, theta)
         if sx is not None:
             sigma = np.sqrt(sy**2 + (_dmodel_dx(form, x, p) * sx) ** 2)
-            # A prefactor like exp(c0/c1) overflows when the data leave c1 near 0 (measured:
-            # eq6_exponent on the 5 cases of the smoke campaign); LAPACK would then fail on
-            # NaN weights with a bare LinAlgError instead of the fit's reason.
+            # Not finite where the fit leaves the model undefined near the data: measured on
+            # eq6_exponent with the 5 cases of the smoke campaign, Φc on its search bound just
+            # above max Φ, where the derivative's step crosses Φc. LAPACK would then fail on
+            # the NaN weights with a bare LinAlgError instead of the fit's reason.
             if not np.all(np.isfinite(sigma)):
                 raise FitError(f"{form.name}: the effective-variance error is not finite at "
                                f"the parameters {p} (the data do not constrain them)")
