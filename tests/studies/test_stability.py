@@ -24,11 +24,16 @@ TINY = {"n_grains": 60, "length_x_d": 8.0, "d_over_dx": 6.0, "gap_d": 1 / 6, "ma
 OK = st.StabilityCase("tiny", "the smoke cell", numerics=TINY)
 REFUSED = st.StabilityCase("tiny_water", "water at 5.6 s-1 on a coarse lattice",
                            physical=st.WATER_FAST, numerics=TINY)
-#: eta_f = 10 eta_w at 1.1 s-1, tau ~ 0.6: the rough-top case the density guard stopped. The
-#: trips below were met on the sealed floor (drain: top, the default); with the column drained
-#: through both faces, drain: both, the rough-top and 0.75-node cells stay inside the window
-#: (measured 2026-12-17: status ok), so the reproductions pin the floor they were met on.
-SEALED = {"drain": "top"}
+
+
+def on_sealed_floor(sc: st.StabilityCase) -> st.StabilityCase:
+    """The case on the sealed floor (drain: top, the default), where the trips reproduced below
+    were met; with the column drained through both faces, drain: both, the rough-top and
+    0.75-node cells stay inside the window (measured 2026-12-17: status ok)."""
+    return replace(sc, numerics={**sc.numerics, "drain": "top"})
+
+
+#: eta_f = 10 eta_w at 1.1 s-1, tau ~ 0.6: the rough-top case the density guard stopped
 TAU_06 = st.StabilityCase("tiny_tau_0.6", "tau ~ 0.6, solid Mach bound",
                           physical={"eta_f": 0.01, "gamma_dot": 1.1}, numerics=TINY)
 FLUID_STOP = re.compile(r"fluid instability at step \d+, node \(x=\d+, y=\d+\): (density deviation"
@@ -98,7 +103,7 @@ def test_rough_top_at_tau_06_without_the_solid_speed_margin_is_stopped_by_the_mo
     the monitor stops the run with the step, node and quantity, the records up to the last
     sample go to failure.json, and no result file is written."""
     monkeypatch.setattr(shear_cell, "SOLID_SPEED_MARGIN_D", 0.0)
-    row = st.run_case(replace(TAU_06, numerics={**TINY, **SEALED}), tmp_path)
+    row = st.run_case(on_sealed_floor(TAU_06), tmp_path)
     assert row["status"] == "failed" and row["caught_by"] == "fluid monitor"
     assert FLUID_STOP.search(row["message"]) and "Lower the Mach number" in row["message"]
     failure = json.loads((tmp_path / "failure.json").read_text())
@@ -127,8 +132,7 @@ def test_squeezed_gaps_are_stopped_by_the_monitor(tmp_path, name, where, without
     """The study's rows whose gap between touching grains is one node or less: the monitor
     stops them with the step, node and quantity; the records up to the last sample are kept
     and no result file is written. (The default gap_d = 1/7, 1.14 node at d/dx = 8, runs them.)"""
-    sc = st.BY_NAME[name]
-    row = st.run_case(replace(sc, numerics={**sc.numerics, **SEALED}), tmp_path)
+    row = st.run_case(on_sealed_floor(st.BY_NAME[name]), tmp_path)
     assert row["status"] == "failed" and row["caught_by"] == "fluid monitor"
     assert FLUID_STOP.search(row["message"]) and where in row["message"]
     assert 0 < row["strain"] < 1.5 and row["finite"] == 1
