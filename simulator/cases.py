@@ -66,7 +66,7 @@ RHO_WATER = 1000.0  # kg m-3
 
 DRIVES = ("rough_top", "fluid_boundary")
 DRAINS = ("both", "top")
-STARTS = ("compacted", "eq3")
+STARTS = ("eq3", "compacted")
 
 
 def _positive(obj, *names):
@@ -147,12 +147,13 @@ class Numerics:
                            "(since 0.6.2: the bottom layer stands on a clear fluid layer held at "
                            "the pressure of the clear fluid above, so the fluid comes in through "
                            "both faces; shear_cell.DrainedFloor)")
-    start: str = described("compacted", "the packing the shear starts from: 'compacted' (the "
-                           "dry-compacted column) or 'eq3' (since 0.6.3: that column stretched "
-                           "upwards, affinely, to the Phi that eq. (3) predicts at the imposed "
-                           "I and Iv with the constants start_phi_c, start_a, start_alpha_v, so "
-                           "that a viscous bed need not draw the fluid of its whole dilation in "
-                           "through the bed; shear_cell.start_phi)")
+    start: str = described("eq3", "the packing the shear starts from: 'eq3' (the default since "
+                           "0.7.0: the dry-compacted column stretched upwards, affinely, to the "
+                           "Phi that eq. (3) predicts at the imposed I and Iv with the constants "
+                           "start_phi_c, start_a, start_alpha_v, so that a viscous bed need not "
+                           "draw the fluid of its whole dilation in through the bed; "
+                           "shear_cell.start_phi) or 'compacted' (the dry-compacted column, the "
+                           "default before 0.7.0)")
     start_phi_c: float = described(0.8137, "Phi_c of the start 'eq3' (the 0.6.1 default campaign's fit)")
     start_a: float = described(0.40, "a of the start 'eq3' (the 0.6.1 default campaign's fit)")
     start_alpha_v: float = described(1.18, "alpha_v of the start 'eq3' (the 0.6.1 default "

@@ -172,9 +172,10 @@ def test_the_papers_literal_drive_does_not_shear_the_grains(tmp_path, reference)
 
 
 def viscous_run(root, **numerics):
-    """The tiny cell at eta_f = 1 Pa s (eta_f gamma_dot / sigma_s = 0.02), one strain."""
+    """The tiny cell at eta_f = 1 Pa s (eta_f gamma_dot / sigma_s = 0.02), one strain, from the
+    dense dry-compacted column (start: compacted), whose dilation must draw in its fluid."""
     case = write_case(root / "case.yaml", physical={"eta_f": 1.0},
-                      numerics={"max_strain": 1.0, **numerics})
+                      numerics={"max_strain": 1.0, "start": "compacted", **numerics})
     proc = run(case, "--out", root / "out")
     assert proc.returncode == 0, proc.stderr
     return xr.open_dataset(root / "out" / "timeseries.nc")
@@ -279,8 +280,9 @@ def test_start_eq3_predicts_phi_from_the_imposed_numbers():
     from simulator.scenes import shear_cell
     mapping = yaml.safe_load(yaml.safe_dump(TINY))
     mapping.pop("scene")
+    mapping["numerics"]["start"] = "compacted"
     assert shear_cell.start_phi(shear_cell.load(mapping)) is None
-    mapping["numerics"]["start"] = "eq3"
+    mapping["numerics"]["start"] = "eq3"  # the default since 0.7.0
     expected = 0.8137 / (1.0 + 0.40 * 2.6725e-3 ** 0.5)
     assert shear_cell.start_phi(shear_cell.load(mapping)) == pytest.approx(expected, rel=1e-4)
 
@@ -293,7 +295,7 @@ def test_start_eq3_stretches_the_compacted_column_to_the_predicted_phi():
     from simulator.diagnostics import packing
     from simulator.dem import contacts as ct
     from simulator.scenes import shear_cell
-    compacted = tiny_cell()
+    compacted = tiny_cell(start="compacted")
     cell = tiny_cell(start="eq3", start_a=3.1)
     target = shear_cell.start_phi(cell.case)
     assert 0.69 < target < 0.71

@@ -21,16 +21,21 @@ from simulator.studies import stability as st
 #: the smoke cell (gap of one node: gap_d = 1/6 at d/dx = 6; the window's Mach bound)
 TINY = {"n_grains": 60, "length_x_d": 8.0, "d_over_dx": 6.0, "gap_d": 1 / 6, "mach_max": 0.1,
         "averaging_strain": 0.5, "transient_strain": 0.1, "ramp_strain": 0.2, "max_strain": 0.8}
-OK = st.StabilityCase("tiny", "the smoke cell", numerics=TINY)
+#: From the dry-compacted column: over its 0.8 strains the column stretched to eq. (3)'s Phi
+#: (the default start since 0.7.0) is still rearranging (Phi 0.806 -> 0.775), and its power
+#: balance reads 1.62 against 1.004 from the compacted one (measured 2026-12-17), while the
+#: bound below tests a steady balance.
+OK = st.StabilityCase("tiny", "the smoke cell", numerics={**TINY, "start": "compacted"})
 REFUSED = st.StabilityCase("tiny_water", "water at 5.6 s-1 on a coarse lattice",
                            physical=st.WATER_FAST, numerics=TINY)
 
 
-def on_sealed_floor(sc: st.StabilityCase) -> st.StabilityCase:
-    """The case on the sealed floor (drain: top, the default), where the trips reproduced below
-    were met; with the column drained through both faces, drain: both, the rough-top and
-    0.75-node cells stay inside the window (measured 2026-12-17: status ok)."""
-    return replace(sc, numerics={**sc.numerics, "drain": "top"})
+def dense_on_sealed_floor(sc: st.StabilityCase) -> st.StabilityCase:
+    """The case from the dry-compacted column (start: compacted, the default before 0.7.0) on
+    the sealed floor (drain: top, the default), where the trips reproduced below were met;
+    with the column drained through both faces, drain: both, the rough-top and 0.75-node cells
+    stay inside the window (measured 2026-12-17: status ok)."""
+    return replace(sc, numerics={**sc.numerics, "drain": "top", "start": "compacted"})
 
 
 #: eta_f = 10 eta_w at 1.1 s-1, tau ~ 0.6: the rough-top case the density guard stopped
@@ -103,7 +108,7 @@ def test_rough_top_at_tau_06_without_the_solid_speed_margin_is_stopped_by_the_mo
     the monitor stops the run with the step, node and quantity, the records up to the last
     sample go to failure.json, and no result file is written."""
     monkeypatch.setattr(shear_cell, "SOLID_SPEED_MARGIN_D", 0.0)
-    row = st.run_case(on_sealed_floor(TAU_06), tmp_path)
+    row = st.run_case(dense_on_sealed_floor(TAU_06), tmp_path)
     assert row["status"] == "failed" and row["caught_by"] == "fluid monitor"
     assert FLUID_STOP.search(row["message"]) and "Lower the Mach number" in row["message"]
     failure = json.loads((tmp_path / "failure.json").read_text())
@@ -132,7 +137,7 @@ def test_squeezed_gaps_are_stopped_by_the_monitor(tmp_path, name, where, without
     """The study's rows whose gap between touching grains is one node or less: the monitor
     stops them with the step, node and quantity; the records up to the last sample are kept
     and no result file is written. (The default gap_d = 1/7, 1.14 node at d/dx = 8, runs them.)"""
-    row = st.run_case(on_sealed_floor(st.BY_NAME[name]), tmp_path)
+    row = st.run_case(dense_on_sealed_floor(st.BY_NAME[name]), tmp_path)
     assert row["status"] == "failed" and row["caught_by"] == "fluid monitor"
     assert FLUID_STOP.search(row["message"]) and where in row["message"]
     assert 0 < row["strain"] < 1.5 and row["finite"] == 1
@@ -144,9 +149,11 @@ def test_water_near_tau_min_with_a_one_node_gap_and_s_nu_runs_past_the_fluid_mac
     """The study's row water_tau_min_gap_1_node (water at 1.2 s-1, tau = 0.505, d/dx = 8) with
     the rates of 0.4.0 (bulk_rate null: s_e = s_eps = s_nu): the fluid next to the moving rough
     top wall reaches Mach 0.115 (planned 0.031) while the grains stay slow; below the guards'
-    limits it runs, and the row names the bound it went past."""
+    limits it runs, and the row names the bound it went past. From the dry-compacted column,
+    where it was met: from the column stretched to eq. (3)'s Phi (the default start since
+    0.7.0) the same row stays below the bound."""
     case = st.BY_NAME["water_tau_min_gap_1_node"]
-    case = replace(case, numerics={**case.numerics, "bulk_rate": None})
+    case = replace(case, numerics={**case.numerics, "bulk_rate": None, "start": "compacted"})
     row = st.run_case(case, tmp_path)
     assert row["tau"] == pytest.approx(units.TAU_MIN, abs=1e-3)
     assert row["status"] == "ok" and row["finite"] == 1

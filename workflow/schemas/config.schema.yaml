@@ -131,15 +131,15 @@ properties:
         - both
       start:
         type: string
-        default: compacted
-        description: 'the packing the shear starts from: ''compacted'' (the dry-compacted column) or
-          ''eq3'' (since 0.6.3: that column stretched upwards, affinely, to the Phi that eq. (3)
-          predicts at the imposed I and Iv with the constants start_phi_c, start_a, start_alpha_v, so
-          that a viscous bed need not draw the fluid of its whole dilation in through the bed;
-          shear_cell.start_phi)'
+        default: eq3
+        description: 'the packing the shear starts from: ''eq3'' (the default since 0.7.0: the
+          dry-compacted column stretched upwards, affinely, to the Phi that eq. (3) predicts at the
+          imposed I and Iv with the constants start_phi_c, start_a, start_alpha_v, so that a viscous
+          bed need not draw the fluid of its whole dilation in through the bed; shear_cell.start_phi)
+          or ''compacted'' (the dry-compacted column, the default before 0.7.0)'
         enum:
-        - compacted
         - eq3
+        - compacted
       start_phi_c:
         type: number
         default: 0.8137
