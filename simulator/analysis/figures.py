@@ -208,12 +208,19 @@ def constants_table(fits: xr.Dataset, path) -> Path:
         if r["failure_reason"]:
             r["verdict"] = "not fitted: " + r["failure_reason"]
         elif not r["determined"]:
-            r["verdict"] = (f"not determined: its error {r['err']:.3g} exceeds the "
-                            f"tolerance's half-width {r['tolerance_half_width']:.3g}")
+            undetermined = (f"its error {r['err']:.3g} exceeds the tolerance's half-width "
+                            f"{r['tolerance_half_width']:.3g}")
+            if r["boot_excludes"]:
+                side = "above" if r["boot_lower"] > r["band_upper"] else "below"
+                r["verdict"] = (f"misses the tolerance: {undetermined}, but the bootstrap's central "
+                                f"68 % ({r['boot_lower']:.3g} to {r['boot_upper']:.3g}) lies wholly "
+                                f"{side} the band [{r['band_lower']:.3g}, {r['band_upper']:.3g}]")
+            else:
+                r["verdict"] = "not determined: " + undetermined
         else:
             r["verdict"] = "agrees" if r["within_tolerance"] else "misses the tolerance"
-    cols = ["name", "fitted", "err", "err_cov", "err_boot", "paper", "paper_err", "tolerance",
-            "verdict"]
+    cols = ["name", "fitted", "err", "err_cov", "err_boot", "boot_lower", "boot_upper", "paper",
+            "paper_err", "tolerance", "verdict"]
     if "mu_slope" in fits:  # delta_mu / b: measured even where delta_mu and b are not apart
         rows.append({"name": "mu_slope", "fitted": float(fits["mu_slope"]),
                      "err": float(fits["mu_slope_err"]), "err_cov": float(fits["mu_slope_err"]),

@@ -48,6 +48,13 @@ SEM_FLOOR = {"mu": 0.011, "phi": 0.0048}
 #: Relative floor for the errors of cn and ct (same reason; 1 % ≪ their decades of range).
 VISCOSITY_REL_FLOOR = 1e-2
 
+#: Percentiles of the bootstrap reported beside its std: the central 68 %, the 1σ points of a
+#: normal distribution. A skewed bootstrap has a std set by its long tail while its percentiles
+#: still bound the other side: eq. (2) on the start-eq3 campaign of 0.6.3 gave b a std of 0.72
+#: but a 68 % interval of 0.39-1.41 (its resamples slide along δμ/b ≈ const towards the linear
+#: limit), which lies wholly above the paper's tolerance.
+BOOT_PERCENTILES = (15.87, 84.13)
+
 #: The paper's values: name -> (value, error or None, acceptance tolerance, tolerance kind).
 #: Tolerances are those of the campaign issue: μc ± 0.03, Φc ± 0.01, a, b, δμ within ± 30 %,
 #: αv within [1, 4]. Eqs. (6), (7) use the constants of eqs. (2), (3) (Sec. IV), so the cn, ct
@@ -419,6 +426,8 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
             if n_boot and boot.size < 10:
                 failures.append(f"{name}_err_boot: only {boot.size} of {n_boot} bootstrap fits "
                                 f"succeeded ({'; '.join(boot_reasons) or 'no reason recorded'})")
+        boot_lower, boot_upper = (np.percentile(boot, BOOT_PERCENTILES) if np.isfinite(err_boot)
+                                  else (np.nan, np.nan))
         err = np.nanmax([err_cov, err_boot]) if np.isfinite([err_cov, err_boot]).any() else np.nan
         paper, paper_err, tol, kind = PAPER[name]
         attrs["tolerance"] = f"{tol} ({kind})"
@@ -432,6 +441,11 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
                                                "half-width of the 1-sigma chi2 profile interval"})
         ds[name + "_err_boot"] = ((), err_boot, {"units": "1", "long_name":
                                                  f"standard deviation of {name} over the bootstrap"})
+        for end, q, v in (("lower", BOOT_PERCENTILES[0], boot_lower),
+                          ("upper", BOOT_PERCENTILES[1], boot_upper)):
+            ds[f"{name}_boot_{end}"] = ((), float(v), {"units": "1", "long_name":
+                                                       f"{q:g}th percentile of {name} over the "
+                                                       "bootstrap (the central 68 %)"})
         ds[name + "_paper"] = ((), paper, {"units": "1", "long_name": f"{name} in Amarsid et al. 2017"})
         ds[name + "_paper_err"] = ((), np.nan if paper_err is None else paper_err,
                                    {"units": "1", "long_name": f"error of {name} in Amarsid et al. 2017"
@@ -525,38 +539,46 @@ def write_fits(ds: xr.Dataset, path: str | os.PathLike) -> Path:
 
 
 def compare_with_paper(fits: xr.Dataset) -> list[dict]:
-    """Rows (name, fitted, err, err_cov, err_boot, paper, paper_err, tolerance, within,
-    determined, reason).
+    """Rows (name, fitted, err, err_cov, err_boot, boot_lower, boot_upper, paper, paper_err,
+    tolerance, band_lower, band_upper, within, determined, boot_excludes, reason).
 
     ``within_tolerance`` is the nominal test of the value. ``determined`` says whether the test
     means anything: it is False where the constant's error is wider than the tolerance's
     half-width (e.g. delta_mu = 0.68 +- 2.3 against 0.783 +- 30 %, where Im << b leaves only
-    delta_mu / b measured), so that an undetermined value is neither passed nor failed."""
+    delta_mu / b measured), so that an undetermined value is neither passed nor failed.
+    ``boot_excludes`` is True where the bootstrap's central 68 % lies wholly outside the
+    tolerance band: a constant with a long-tailed bootstrap can be undetermined and still be
+    known to miss."""
     rows = []
     for name, (paper, paper_err, tol, kind) in PAPER.items():
         if name not in fits:
             continue
         v = float(fits[name])
         if kind == "interval":
-            within = tol[0] <= v <= tol[1]
-            half_width = (tol[1] - tol[0]) / 2
+            band = tol
             tol_text = f"[{tol[0]}, {tol[1]}]"
         elif kind == "absolute":
-            within = abs(v - paper) <= tol
-            half_width = tol
+            band = (paper - tol, paper + tol)
             tol_text = f"± {tol}"
         else:
-            within = abs(v - paper) <= tol * abs(paper)
-            half_width = tol * abs(paper)
+            band = (paper - tol * abs(paper), paper + tol * abs(paper))
             tol_text = f"± {100 * tol:.0f} %"
+        within = band[0] <= v <= band[1]
+        half_width = (band[1] - band[0]) / 2
+        # fits written before 0.7.0 have no bootstrap percentiles
+        lower, upper = (float(fits[f"{name}_boot_{end}"]) if f"{name}_boot_{end}" in fits else np.nan
+                        for end in ("lower", "upper"))
         err = float(fits[name + "_err"])
         rows.append({
             "name": name, "fitted": v, "err": err,
             "err_cov": float(fits[name + "_err_cov"]), "err_boot": float(fits[name + "_err_boot"]),
+            "boot_lower": lower, "boot_upper": upper,
             "paper": paper, "paper_err": np.nan if paper_err is None else paper_err,
-            "tolerance": tol_text, "within_tolerance": bool(within) if np.isfinite(v) else False,
+            "tolerance": tol_text, "band_lower": float(band[0]), "band_upper": float(band[1]),
+            "within_tolerance": bool(within) if np.isfinite(v) else False,
             # a NaN error (no covariance, no bootstrap) leaves the nominal test standing
             "determined": not (np.isfinite(v) and err > half_width),
+            "boot_excludes": bool(lower > band[1] or upper < band[0]),  # False where NaN
             "tolerance_half_width": half_width,
             "failure_reason": fits[name].attrs.get("failure_reason", ""),
         })

@@ -6,6 +6,8 @@ parameter errors; the fit reports them (covariance, bootstrap). We require |fit 
 absolute bound derived from the noise, so that an inflated error cannot hide a biased fit.
 """
 
+import csv
+
 import numpy as np
 import pytest
 
@@ -134,6 +136,51 @@ def test_a_constant_whose_error_is_wider_than_its_tolerance_is_not_determined(sy
     # the interval [1, 4] of alpha_v has a half-width of 1.5
     f["alpha_v_err"] = 1.6
     assert not {r["name"]: r for r in fits.compare_with_paper(f)}["alpha_v"]["determined"]
+
+
+def test_the_bootstrap_percentiles_bracket_the_fit_on_a_normal_sample(synthetic_fits):
+    # On the synthetic campaign the bootstrap is close to normal: its central 68 % holds the
+    # fitted value and is about two of its std wide. 40 resamples know the 16th and 84th
+    # percentiles only to ~±0.4 std, hence the factor-1.6 band around 2.
+    f = synthetic_fits
+    for name in ("alpha_v", "mu_c", "delta_mu", "b", "phi_c", "a"):
+        lo, hi = float(f[name + "_boot_lower"]), float(f[name + "_boot_upper"])
+        std = float(f[name + "_err_boot"])
+        assert lo < float(f[name]) < hi, (name, lo, float(f[name]), hi)
+        assert 2 / 1.6 < (hi - lo) / std < 2 * 1.6, (name, (hi - lo) / std)
+
+
+def _with_bootstrap_of_b(f, sample):
+    """f with b's bootstrap replaced by ``sample``, as fit_campaign records it."""
+    f = f.copy()
+    f["b_err_boot"] = f["b_err"] = float(np.std(sample, ddof=1))
+    f["b_boot_lower"], f["b_boot_upper"] = np.percentile(sample, fits.BOOT_PERCENTILES)
+    return f
+
+
+def test_a_skewed_bootstrap_that_lies_wholly_outside_the_band_misses(tmp_path, synthetic_fits):
+    # The shape measured on the start-eq3 campaign of 0.6.3: b = 0.44, with most resamples
+    # near it and a long tail towards the linear limit (std 0.72, central 68 % 0.39-1.41).
+    # A lognormal above 0.36 has that shape. Its std exceeds the tolerance's half-width, 0.074,
+    # so b is not determined, but its 16th percentile lies above the band's top, 0.320.
+    rng = np.random.default_rng(0)
+    skewed = 0.36 + rng.lognormal(np.log(0.1), 1.5, 2000)
+    f = _with_bootstrap_of_b(synthetic_fits, skewed)
+    f["b"] = 0.44
+    row = {r["name"]: r for r in fits.compare_with_paper(f)}["b"]
+    assert not row["determined"] and row["boot_excludes"]
+    assert row["boot_lower"] > row["band_upper"] == pytest.approx(0.246 * 1.3)
+    verdict = {r["name"]: r for r in csv.DictReader(
+        figures.constants_table(f, tmp_path / "c.csv").open())}["b"]["verdict"]
+    assert verdict.startswith("misses the tolerance: its error") and "wholly above the band" in verdict
+    # The same std about the paper's value, symmetric: the 68 % overlaps the band; not determined
+    symmetric = 0.246 + float(np.std(skewed, ddof=1)) * rng.standard_normal(2000)
+    f = _with_bootstrap_of_b(synthetic_fits, symmetric)
+    row = {r["name"]: r for r in fits.compare_with_paper(f)}["b"]
+    assert not row["determined"] and not row["boot_excludes"]
+    verdict = {r["name"]: r for r in csv.DictReader(
+        figures.constants_table(f, tmp_path / "c.csv").open())}["b"]["verdict"]
+    assert verdict.startswith("not determined: its error")
 
 
 def test_weighted_fit_refuses_bad_input():
