@@ -32,7 +32,8 @@ REFUSED = st.StabilityCase("tiny_water", "water at 5.6 s-1 on a coarse lattice",
 
 def dense_on_sealed_floor(sc: st.StabilityCase) -> st.StabilityCase:
     """The case from the dry-compacted column (start: compacted, the default before 0.7.0) on
-    the sealed floor (drain: top, the default), where the trips reproduced below were met;
+    the sealed floor (drain: top, the default), where the trips and the Mach excursion
+    reproduced below were met;
     with the column drained through both faces, drain: both, the rough-top and 0.75-node cells
     stay inside the window (measured 2026-12-17: status ok)."""
     return replace(sc, numerics={**sc.numerics, "drain": "top", "start": "compacted"})
@@ -153,7 +154,7 @@ def test_water_near_tau_min_with_a_one_node_gap_and_s_nu_runs_past_the_fluid_mac
     where it was met: from the column stretched to eq. (3)'s Phi (the default start since
     0.7.0) the same row stays below the bound."""
     case = st.BY_NAME["water_tau_min_gap_1_node"]
-    case = replace(case, numerics={**case.numerics, "bulk_rate": None, "start": "compacted"})
+    case = dense_on_sealed_floor(replace(case, numerics={**case.numerics, "bulk_rate": None}))
     row = st.run_case(case, tmp_path)
     assert row["tau"] == pytest.approx(units.TAU_MIN, abs=1e-3)
     assert row["status"] == "ok" and row["finite"] == 1
