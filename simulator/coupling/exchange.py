@@ -39,9 +39,9 @@ Two ways to run it, with the same fluid, forces and torques to round-off
   collides every node, the solid ones included.
 - :func:`stream_with_grains` (the coupled step's): no link list, the links are found from the
   owner map as the lattice is scanned once (:func:`bounce_back_owned`), and the fused kernel
-  collides the fluid nodes only; the solid nodes' equilibrium is written only where the stored
-  state is read (:func:`fill_solid`). At Phi = 0.8 this removed the link search, the link pass
-  and the solid fill from the step (benchmarks/coupled.md).
+  collides every node, vectorised, as for a pure fluid; the solid nodes' equilibrium is written
+  only where the stored state is read (:func:`fill_solid`). At Phi = 0.8 this removed the link
+  search, the link pass and the solid fill from the step (benchmarks/coupled.md).
 """
 from __future__ import annotations
 
@@ -173,11 +173,12 @@ def bounce_back_owned(f, nx, owner, pos, vel, omega, rho0, gi, share, force, tor
     walls' fill, which reads the density of rows 1 and ny for a moving wall, this one after it:
     for a node of those rows with links the wall term then differs by 6 w_i u_w times the
     share, a product of two small numbers; tests/coupling/test_fused.py has no link there).
-    Run it after the other halo fillers, then :func:`simulator.lbm.stream.stream_collide` with
-    ``solid=owner``, which collides only fluid nodes: they read solid nodes only through these slots, so ``f`` needs
-    no solid fill, and the solid nodes of the output keep what that buffer held (copies of
-    finite values: stale states and bounced slots; :func:`fill_solid` tidies them where the
-    stored state is read).
+    Run it after the other halo fillers, then :func:`simulator.lbm.stream.stream_collide` on
+    every node: fluid nodes read solid nodes only through these slots, so ``f`` needs no solid
+    fill, and what the kernel writes on the solid nodes (the collision of what they pulled) is
+    read by no fluid node; :func:`fill_solid` tidies them where the stored state is read.
+    Colliding them costs less than skipping them: the test in the loop kept the kernel scalar
+    (benchmarks/coupled.md, "Solid nodes collided too").
 
     Writes those slots and f_0 of ``f``, and per grain ``force`` (N, 2), ``torque`` (N,),
     ``mass`` (N,): the momentum, torque and mass its links exchange during the stream that
@@ -347,28 +348,28 @@ def stream_with_grains(fluid: "solver.Fluid", state: "solver.FluidState",
     """One fluid step with the grains found from the owner map: the halo fillers of ``fluid``
     (walls, periodicity; not the grains, see :func:`with_grains` for the other way), the
     bounce-back into the slots fluid nodes pull (:func:`bounce_back_owned`), then the fused
-    kernel on the fluid nodes only. Writes ``grains.force_lu``, ``torque_lu``, ``mass_lu`` as
-    ``apply`` does and returns the new state (the input one is consumed, as by
-    :func:`simulator.lbm.solver.step`), whose solid nodes are stale until
+    kernel on every node. Writes ``grains.force_lu``, ``torque_lu``, ``mass_lu`` as ``apply``
+    does and returns the new state (the input one is consumed, as by
+    :func:`simulator.lbm.solver.step`), whose solid nodes hold no state of the grains' until
     :func:`fill_solid`."""
     solver.fill_halo(fluid, state)
-    owner = grains.mapping.owner
-    bounce_back_owned(state.f, state.nx, owner, grains.pos_lu, grains.vel_lu, grains.omega_lu,
-                      grains.rho_solid, float(grains.galilean_invariant), grains.share_lu,
-                      grains.force_lu, grains.torque_lu, grains.mass_lu, SCAN_BLOCKS)
+    bounce_back_owned(state.f, state.nx, grains.mapping.owner, grains.pos_lu, grains.vel_lu,
+                      grains.omega_lu, grains.rho_solid, float(grains.galilean_invariant),
+                      grains.share_lu, grains.force_lu, grains.torque_lu, grains.mass_lu,
+                      SCAN_BLOCKS)
     r = fluid.relaxation
     stream_collide(state.f, state.f_next, state.nx, r.s_e, r.s_eps, r.s_q, r.s_nu,
-                   fluid.force_lu[0], fluid.force_lu[1], owner)
+                   fluid.force_lu[0], fluid.force_lu[1])
     return solver.swapped(state)
 
 
 def fill_solid(state: "solver.FluidState", grains: MovingGrains) -> None:
-    """f_eq(rho_solid, u_s) on the solid nodes of ``state.f`` (the stored state), which
-    :func:`stream_with_grains` leaves stale: for whatever reads the stored state there (the
-    run-time monitor; a diagnostic that streams it, which then sees the moving wall next to a
-    fluid node). Not needed by the steps themselves; ~ one solid fill, so run it where the
-    state is read, not every step (left stale, the bounced slots mixed into old states reached
-    |rho - 1| = 0.12 on a solid node in tests/coupling/test_acceptance.py)."""
+    """f_eq(rho_solid, u_s) on the solid nodes of ``state.f`` (the stored state), where
+    :func:`stream_with_grains` leaves the collision of what they pulled: for whatever reads the
+    stored state there (the run-time monitor; a diagnostic that streams it, which then sees the
+    moving wall next to a fluid node). Not needed by the steps themselves; ~ one solid fill, so
+    run it where the state is read, not every step (left unfilled, the bounced slots mixed into
+    old states reached |rho - 1| = 0.12 on a solid node in tests/coupling/test_acceptance.py)."""
     m = grains.mapping
     fill_solid_equilibrium(state.f, state.nx, grains.pos_lu, grains.vel_lu, grains.omega_lu,
                            m.solid_start, m.solid_y, m.solid_x, grains.rho_solid, EX, EY, W)

@@ -8,11 +8,10 @@ runs inside the loop: walls and periodicity live in the halo (:mod:`simulator.lb
 and moving grains in the slots of their solid nodes that fluid nodes pull
 (:func:`simulator.coupling.exchange.bounce_back_owned`).
 
-The one optional part, ``solid``: an int array like ``f``'s first two axes; nodes with
-``solid[y, x] >= 0`` (a grain's) are neither collided nor written, so they keep the slots the
-grains wrote. Left out (None), Numba compiles the kernel without the test: the pure fluid step
-gives bit-identical results at the same speed as before the option existed
-(benchmarks/coupled.md).
+Moving grains need no option: their solid nodes run through the same kernel (what they pull
+is read by no fluid node but through the slots the grains wrote), because a test in the loop
+that skipped them kept it scalar, at ~twice the vectorised step's cost (benchmarks/coupled.md,
+"Solid nodes collided too").
 """
 from numba import njit, prange
 
@@ -21,13 +20,11 @@ from simulator.lbm.collision import collide_node
 
 
 @njit(parallel=True, **KERNEL)
-def stream_collide(f_src, f_dst, nx, s_e, s_eps, s_q, s_nu, fx, fy, solid=None):
+def stream_collide(f_src, f_dst, nx, s_e, s_eps, s_q, s_nu, fx, fy):
     """One LBM step on the interior ``1..ny, 1..nx`` of padded arrays ``f[9, ny+2, row]``;
-    writes ``f_dst`` (its fluid nodes only when ``solid`` is given)."""
+    writes the interior of ``f_dst``."""
     ny = f_src.shape[1] - 2
     for y in prange(1, ny + 1):
-        if solid is not None:
-            owned = solid[y]
         # Row views: the pulled neighbour of direction i sits in row y - e_y[i], column x - e_x[i].
         a0 = f_src[0, y]
         a1 = f_src[1, y]
@@ -48,9 +45,6 @@ def stream_collide(f_src, f_dst, nx, s_e, s_eps, s_q, s_nu, fx, fy, solid=None):
         b7 = f_dst[7, y]
         b8 = f_dst[8, y]
         for x in range(1, nx + 1):
-            if solid is not None:
-                if owned[x] >= 0:
-                    continue
             g0, g1, g2, g3, g4, g5, g6, g7, g8 = collide_node(
                 a0[x], a1[x - 1], a2[x - 1], a3[x], a4[x + 1], a5[x + 1], a6[x + 1], a7[x],
                 a8[x - 1], s_e, s_eps, s_q, s_nu, fx, fy)

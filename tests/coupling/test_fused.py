@@ -61,6 +61,34 @@ def test_fused_step_gives_the_link_path_fluid_forces_and_torques_to_round_off(av
         crossed |= set(first[first >= 0]) & set(last[last >= 0])  # a grain on both edges
         contacts = max(contacts, np.abs(s0.dem.particles.force).max())
     assert crossed and contacts > 0  # the x edge was crossed and grains touched
-    assert np.isfinite(s1.fluid.f).all()  # solid nodes keep finite (frozen) values
+    assert np.isfinite(s1.fluid.f).all()  # solid nodes hold finite values (collided)
     cs.check(c1, s1)  # and the run-time monitor still passes
 
+
+
+def test_what_the_solid_nodes_hold_never_reaches_a_fluid_node():
+    """The fused kernel collides the solid nodes too (vectorised: cheaper than skipping them),
+    which is safe only if no fluid node reads a solid node but through the slots the grains
+    wrote. NaN on every solid node of both buffers, then 100 steps of grains crossing the x
+    edge, touching and uncovering nodes (walls sliding): every fluid node, force and position
+    stays bitwise that of the same run without the NaN, and the run-time check's solid fill
+    tidies the stored state (the monitor passes)."""
+    (_, _), (c, s_clean) = pair((0.02, -0.03))
+    (_, _), (_, s_nan) = pair((0.02, -0.03))  # built anew: a remap overwrites its owner map
+    solid = np.zeros(s_nan.fluid.f.shape[1:], dtype=bool)
+    solid[:, :s_nan.grains.mapping.owner.shape[1]] = s_nan.grains.mapping.owner >= 0
+    s_nan.fluid.f[:, solid] = np.nan
+    s_nan.fluid.f_next[:, solid] = np.nan
+    uncovered = 0
+    for _ in range(100):
+        owner_before = s_clean.grains.mapping.owner.copy()
+        s_clean = cs.step(c, s_clean)
+        s_nan = cs.step(c, s_nan)
+        uncovered += np.count_nonzero((owner_before >= 0) & (s_clean.grains.mapping.owner < 0))
+        np.testing.assert_array_equal(fluid_nodes(s_nan), fluid_nodes(s_clean))
+        np.testing.assert_array_equal(s_nan.force_lu, s_clean.force_lu)
+        np.testing.assert_array_equal(s_nan.dem.particles.pos, s_clean.dem.particles.pos)
+    assert uncovered > 0  # grains left nodes, which were refilled from fluid neighbours only
+    assert not np.isfinite(s_nan.fluid.f).all()  # the NaN is still there, on solid nodes
+    cs.check(c, s_nan)
+    assert np.isfinite(s_nan.fluid.interior()).all()

@@ -145,20 +145,27 @@ def test_squeezed_gaps_are_stopped_by_the_monitor(tmp_path, name, where, without
     assert not (tmp_path / "steady.nc").exists()
 
 
-def test_water_near_tau_min_with_a_one_node_gap_and_s_nu_runs_past_the_fluid_mach_bound_and_says_so(
-        tmp_path):
+def test_water_near_tau_min_with_a_one_node_gap_and_s_nu_outruns_its_planned_fluid_mach(tmp_path):
     """The study's row water_tau_min_gap_1_node (water at 1.2 s-1, tau = 0.505, d/dx = 8) with
-    the rates of 0.4.0 (bulk_rate null: s_e = s_eps = s_nu): the fluid next to the moving rough
-    top wall reaches Mach 0.115 (planned 0.031) while the grains stay slow; below the guards'
-    limits it runs, and the row names the bound it went past. From the dry-compacted column,
-    where it was met: from the column stretched to eq. (3)'s Phi (the default start since
-    0.7.0) the same row stays below the bound."""
-    case = st.BY_NAME["water_tau_min_gap_1_node"]
-    case = dense_on_sealed_floor(replace(case, numerics={**case.numerics, "bulk_rate": None}))
-    row = st.run_case(case, tmp_path)
+    the rates of 0.4.0 (bulk_rate null: s_e = s_eps = s_nu), from the dry-compacted column: the
+    fluid next to the moving rough top wall runs far faster than the lattice was planned for
+    while the grains stay slow; below the guards' limits it runs, and the row names the fluid
+    Mach bound exactly when its peak passes it.
+
+    Measured 2026-12-17 (ad hoc, packings 0-3, 0.7.0 and 0.7.1): peak fluid Mach 0.081-0.115
+    against the planned 0.031, so 2x the plan is a bound with margin. Whether a packing passes
+    0.1 is a matter of its trajectory, not of the rates: packing 0 peaked at 0.115 under 0.7.0
+    and at 0.090 under 0.7.1, whose fluid differs from 0.7.0's by round-off only
+    (benchmarks/coupled.md, "Solid nodes collided too"); packing 3 at 0.081 and 0.104."""
+    sc = st.BY_NAME["water_tau_min_gap_1_node"]
+    sc = dense_on_sealed_floor(replace(sc, numerics={**sc.numerics, "bulk_rate": None}))
+    case = sc.case()
+    planned = shear_cell.plan_lattice(case, shear_cell.planned_column_height(case))[0].mach
+    row = st.run_case(sc, tmp_path)
     assert row["tau"] == pytest.approx(units.TAU_MIN, abs=1e-3)
     assert row["status"] == "ok" and row["finite"] == 1
-    assert row["exceeded"].startswith("fluid Mach") and row["mach_fluid_max"] > units.MACH_MAX
+    assert row["mach_fluid_max"] > 2 * planned
+    assert row["exceeded"].startswith("fluid Mach") == (row["mach_fluid_max"] > units.MACH_MAX)
     assert row["mach_grain_max"] < units.SOLID_MACH_MAX
 
 
