@@ -1,6 +1,6 @@
 # Campaign of Amarsid et al., PRE 96, 012901 (2017): one job per case, then aggregate, fit, report.
-#   snakemake --cores 2                                   the default campaign (config/config.yaml),
-#                                                         with the convergence and stability studies
+#   snakemake --cores 2                                   the default campaign (config/config.yaml);
+#                                                         --config studies=true adds both studies
 #   snakemake --cores 2 --configfile config/smoke.yaml    a few tiny cases (CI)
 #   snakemake --cores 2 --forcerun results/cases/<case>/status.json   rerun one case (+ downstream)
 configfile: "config/config.yaml"

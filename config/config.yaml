@@ -10,7 +10,9 @@ numerics: {}
 resources:
   simulate_runtime_min: 60
   simulate_mem_mb: 2000
-studies: true        # the convergence and stability studies run too, and appear in the report
+studies: false       # true: the convergence and stability studies run too (about a third more
+                     # one-core time) and appear in the report; alone: `snakemake --cores 2
+                     # convergence stability`, then the report command again
 fit:
   n_boot: 200
   alpha_v: null

@@ -58,8 +58,12 @@ def test_dry_run_plans_one_simulate_job_per_case():
     import pandas as pd
     n_cases = len(pd.read_csv(ROOT / "config/cases.tsv", sep="\t", comment="#"))
     assert counts["simulate"] == n_cases and counts["aggregate"] == 1 and counts["report"] == 1
-    # config.yaml sets studies: true, so the default target runs both studies too
-    assert counts["convergence_report"] == 1 and counts["stability_table"] == 1
+    # the studies are not part of the default target (studies: false), but join it on request
+    assert "convergence_report" not in counts and "stability_table" not in counts
+    studies = snakemake("-n", "--forceall", "--cores", "2", "--quiet", "rules", "--config",
+                        "studies=true")
+    assert studies.returncode == 0, studies.stderr
+    assert "convergence_report" in studies.stdout and "stability_table" in studies.stdout
     smoke = snakemake("-n", "--forceall", "--cores", "2", "--quiet", "rules", "--configfile",
                       "config/smoke.yaml")
     assert smoke.returncode == 0, smoke.stderr
