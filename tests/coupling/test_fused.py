@@ -65,7 +65,6 @@ def test_fused_step_gives_the_link_path_fluid_forces_and_torques_to_round_off(av
     cs.check(c1, s1)  # and the run-time monitor still passes
 
 
-
 def test_what_the_solid_nodes_hold_never_reaches_a_fluid_node():
     """The fused kernel collides the solid nodes too (vectorised: cheaper than skipping them),
     which is safe only if no fluid node reads a solid node but through the slots the grains

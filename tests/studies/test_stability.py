@@ -157,11 +157,11 @@ def test_water_near_tau_min_with_a_one_node_gap_and_s_nu_outruns_its_planned_flu
     0.1 is a matter of its trajectory, not of the rates: packing 0 peaked at 0.115 under 0.7.0
     and at 0.090 under 0.7.1, whose fluid differs from 0.7.0's by round-off only
     (benchmarks/coupled.md, "Solid nodes collided too"); packing 3 at 0.081 and 0.104."""
-    sc = st.BY_NAME["water_tau_min_gap_1_node"]
-    sc = dense_on_sealed_floor(replace(sc, numerics={**sc.numerics, "bulk_rate": None}))
-    case = sc.case()
-    planned = shear_cell.plan_lattice(case, shear_cell.planned_column_height(case))[0].mach
-    row = st.run_case(sc, tmp_path)
+    case = st.BY_NAME["water_tau_min_gap_1_node"]
+    case = dense_on_sealed_floor(replace(case, numerics={**case.numerics, "bulk_rate": None}))
+    row = st.run_case(case, tmp_path)
+    # the Mach the run's lattice was planned for, from the run's own record
+    planned = json.loads((tmp_path / "run.json").read_text())["monitor"]["mach_fluid_planned"]
     assert row["tau"] == pytest.approx(units.TAU_MIN, abs=1e-3)
     assert row["status"] == "ok" and row["finite"] == 1
     assert row["mach_fluid_max"] > 2 * planned
