@@ -12,7 +12,8 @@ resources:
   simulate_mem_mb: 2000
 studies: false       # true: the convergence and stability studies run too (about a third more
                      # one-core time) and appear in the report; alone: `snakemake --cores 2
-                     # convergence stability`, then the report command again
+                     # convergence stability`, then `snakemake --report results/report.html
+                     # --config studies=true` (the report holds what the default target reaches)
 fit:
   n_boot: 200
   alpha_v: null
