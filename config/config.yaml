@@ -1,12 +1,18 @@
 # The default campaign: Amarsid et al. (2017) ranges, in groups where one or two control
 # parameters vary (the paper's Fig. 2 legend). Every key is documented, with its default, in
-# workflow/schemas/config.schema.yaml; the numerical defaults live in simulator/cases.py.
+# workflow/schemas/config.schema.yaml; the case settings' defaults live in
+# simulator/scenes/shear_cell/settings.py, and each block below holds only what differs.
 results: results
 cases: config/cases.tsv
 rho_f: 1000.0
 d_mean: 2.5e-3
 threads: 1
-numerics: {}
+material: {}
+resolution: {}
+run: {}
+# The start state is an input of the campaign, not a result: every case starts from the Phi
+# that eq. (3) gives at its imposed I and Iv with these constants (setup.start: eq3).
+setup: {start_phi_c: 0.8137, start_a: 0.40, start_alpha_v: 1.18}
 resources:
   simulate_runtime_min: 60
   simulate_mem_mb: 2000

@@ -9,17 +9,20 @@ cases:
 d_over_dx: [6, 8, 12, 16]
 # Two system sizes of the same height (~20 d of grains): the cell length along the flow doubles.
 sizes:
-  small: {n_grains: 120, length_x_d: 6.0}
-  large: {n_grains: 200, length_x_d: 10.0}
-# Numerics common to every run; the short averaging is the first half of the steady window.
+  small: {setup: {n_grains: 120, length_x_d: 6.0}}
+  large: {setup: {n_grains: 200, length_x_d: 10.0}}
+# Settings common to every run, by kind (keys and defaults: simulator/scenes/shear_cell/settings.py);
+# the short averaging is the first half of the steady window.
 # mach_max 0.03 for every level, so that only d/dx changes: measured on the water case, the
 # density guard stops it at d/dx = 6 after ~4700 steps at the default 0.1 and at d/dx = 16
 # after ~6400 steps at 0.05 (grains near the moving walls outrun the wall speed the Mach
 # bound is planned for); at 0.03 it runs.
 # Every level runs as a campaign case does: at least 4.5 strains, then on until steady (up to
-# Numerics.max_strain = 30), so that levels are compared in steady state. At a fixed 4.5 strains
+# run.max_strain = 30), so that levels are compared in steady state. At a fixed 4.5 strains
 # 14 of the 16 runs failed the steady test (sigma_n and the wall height still drifting) and the
 # finer levels, slower to settle, showed a spurious Phi offset: water, 200 grains, d/dx = 16 gave
 # Phi = 0.8032 at 4.5 strains but 0.8126 +- 0.0010 once steady (7.5 strains), against
 # 0.8106 +- 0.0007 at d/dx = 8 (steady at 5 strains).
-numerics: {ramp_strain: 0.5, transient_strain: 1.0, averaging_strain: 3.0, mach_max: 0.03}
+settings:
+  run: {ramp_strain: 0.5, transient_strain: 1.0, averaging_strain: 3.0}
+  resolution: {mach_max: 0.03}

@@ -2,22 +2,24 @@
 # lattice step < 0.03 d, i.e. d/dx > 33.3), for a cluster:
 #   snakemake --workflow-profile workflow/profiles/slurm --configfile config/paper.yaml
 # Far beyond a 2-core machine: the paper spent about 1e5 CPU hours on its campaign.
-# Keys and defaults: workflow/schemas/config.schema.yaml; omitted numerics take the defaults of
-# simulator.cases.Numerics.
+# Keys and defaults: workflow/schemas/config.schema.yaml; omitted settings take the defaults of
+# simulator/scenes/shear_cell/settings.py.
 results: results/paper
 cases: config/paper_cases.tsv   # water up to 5.6 s-1 (the default table stops at 0.56)
 rho_f: 1000.0
 d_mean: 2.5e-3
 threads: 4                     # Numba threads per case = --cpus-per-task of its SLURM job
-numerics:
+setup:
   n_grains: 1253
   length_x_d: 20.0             # not given by the paper
+resolution:
   d_over_dx: 34.0
   # The paper adds "at least one fluid node" between touching grains: one node is its
   # narrowest reading. alpha_v grows as the gap shrinks (README, "alpha_v and the gap"):
   # measured at d/dx = 8 it reaches the paper's 2.0 near gap_d = 0.1 (3 nodes here), so run
-  # a second campaign with --config results=results/paper_gap0.1 'numerics={gap_d: 0.1}'.
+  # a second campaign with --config results=results/paper_gap0.1 'resolution={gap_d: 0.1}'.
   gap_d: 0.03
+run:
   transient_strain: 2.0
   averaging_strain: 8.0
   excluded_layers: 5           # the paper's control volume: five layers off each wall

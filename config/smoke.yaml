@@ -4,17 +4,17 @@ cases: config/smoke_cases.tsv
 rho_f: 1000.0
 d_mean: 2.5e-3
 threads: 1
-numerics:
-  n_grains: 60
-  length_x_d: 8.0
+setup: {n_grains: 60, length_x_d: 8.0}
+resolution:
   d_over_dx: 6.0
+  mach_max: 0.1          # tiny cells test the chain; the campaign's 0.03 comes from the convergence study
+run:
   excluded_layers: 2
   sample_strain: 0.05
   averaging_strain: 0.6
   transient_strain: 0.2
   ramp_strain: 0.2
   max_strain: 1.5        # a tiny chain test: at most half a strain past the planned 1.0
-  mach_max: 0.1          # tiny cells test the chain; the campaign's 0.03 comes from the convergence study
 resources:
   simulate_runtime_min: 10
   simulate_mem_mb: 1000

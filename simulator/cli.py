@@ -6,10 +6,21 @@ Each benchmark lives in its own module of :mod:`simulator.bench` exposing
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import json
 import sys
+import time
 from pathlib import Path
+
+from simulator.analysis.compare import compare_campaigns
+from simulator.config import ConfigError
+from simulator.coupling.step import GUARD_ERRORS
+from simulator.io import write_json
+from simulator.runner import CheckpointError
+from simulator.scenes import load_scene
+from simulator.threads import use_threads
+from simulator.units import StabilityError
 
 # name -> module; a module is imported only when its benchmark is asked for, so that
 # ``bench lbm`` never compiles the DEM kernels and vice versa.
@@ -20,34 +31,19 @@ BENCHMARKS = {
 }
 
 
-def _outcomes():
-    from simulator.coupling.step import GUARD_ERRORS
-    from simulator.runner import CheckpointError
-    from simulator.scenes.config import ConfigError
-    from simulator.units import StabilityError
-
-    # Refused: nothing ran, the input must change. Failed: the run started and was stopped by a
-    # monitor. Anything else is a bug and propagates with its traceback.
-    return (ConfigError, StabilityError, CheckpointError), GUARD_ERRORS
-
-
-REFUSED, FAILED = _outcomes()
+# Refused: nothing ran, the input must change. Failed: the run started and was stopped by a
+# monitor. Anything else is a bug and propagates with its traceback.
+REFUSED = (ConfigError, StabilityError, CheckpointError)
+FAILED = GUARD_ERRORS
 EXIT_REFUSED, EXIT_FAILED = 2, 3
 
 
-def run_scene(scene_file: str, out_dir: str, threads: int = 1, resume: bool = False):
+def run_scene(scene_file: str, out_dir: str, threads: int = 1, resume: bool = False,
+              checkpoint_every_s: float | None = None):
     """Validate and run one scene file; raises REFUSED or FAILED exceptions (see above)."""
-    from simulator.scenes.config import ConfigError, load_scene
-    from simulator.threads import use_threads
-
     use_threads(threads)
-    module, config = load_scene(scene_file)
-    if resume:
-        if "resume" not in module.run.__code__.co_varnames:
-            raise ConfigError(f"scene {module.__name__.rsplit('.', 1)[-1]!r} cannot resume; "
-                              "run it again without --resume")
-        return module.run(config, out_dir, resume=True)
-    return module.run(config, out_dir)
+    scene, config = load_scene(scene_file)
+    return scene.start(config, out_dir, resume=resume, checkpoint_every_s=checkpoint_every_s)
 
 
 def simulate_job(case_file: str, out_dir: str, status_path: str, log_path: str, threads: int = 1) -> dict:
@@ -57,11 +53,6 @@ def simulate_job(case_file: str, out_dir: str, status_path: str, log_path: str, 
     (``refused`` or ``failed``), message and log path are written and the job succeeds, so the
     other cases and the report go on (the report lists it). A bug still raises.
     """
-    import contextlib
-    import time
-
-    from simulator.io import write_json
-
     Path(log_path).parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     with open(log_path, "w") as log, contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
@@ -88,10 +79,13 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--threads", type=int, default=1, help="Numba threads (default 1)")
     run.add_argument("--resume", action="store_true",
                      help="continue a killed run from its last checkpoint in --out")
+    run.add_argument("--checkpoint-every", type=float, default=None, metavar="SECONDS",
+                     help="seconds between checkpoints of a scene that writes them (default: "
+                     "the scene's, 180 for the shear cell; 0: after every sample)")
     check = sub.add_parser("check", help="print lattice mapping, stability margins and cost of a "
                            "scene file, or its refusal, without running")
     check.add_argument("scene_file", help="YAML scene file")
-    compare = sub.add_parser("compare", help="alpha_v of campaigns run with different numerics "
+    compare = sub.add_parser("compare", help="alpha_v of campaigns run with different settings "
                              "(e.g. gap_d), on their own and on their common fitted cases; prints JSON")
     compare.add_argument("results", nargs="+", help="results folders, each with a campaign.nc")
     bench = sub.add_parser("bench", help="measure throughput; prints JSON")
@@ -109,7 +103,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _build_parser().parse_args(argv)
     if args.command == "run":
         try:
-            run_scene(args.scene_file, args.out, threads=args.threads, resume=args.resume)
+            run_scene(args.scene_file, args.out, threads=args.threads, resume=args.resume,
+                      checkpoint_every_s=args.checkpoint_every)
         except REFUSED as err:
             print(f"refused: {err}", file=sys.stderr)
             return EXIT_REFUSED
@@ -118,21 +113,14 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_FAILED
         return 0
     if args.command == "check":
-        from simulator.scenes.config import ConfigError, load_scene
-
         try:
-            module, config = load_scene(args.scene_file)
-            if not hasattr(module, "check"):
-                print(f"error: scene {module.__name__} has no check", file=sys.stderr)
-                return 2
-            print(module.check(config))
+            scene, config = load_scene(args.scene_file)
+            print(scene.check(config))
         except (ConfigError, ValueError) as err:  # StabilityError is a ValueError
             print(f"refused: {err}", file=sys.stderr)
             return 2
         return 0
     if args.command == "compare":
-        from simulator.analysis.compare import compare_campaigns
-
         try:
             print(json.dumps(compare_campaigns(args.results), indent=2))
         except (ValueError, FileNotFoundError) as err:

@@ -35,6 +35,50 @@ def add_statistics(ds: xr.Dataset, name: str, mean, std, sem, units: str, long_n
     ds[name + "_sem"] = variable((), sem, units, f"standard error of the mean of {long_name}")
 
 
+def series_dataset(ts: dict, quantities: dict, attrs: dict, strain_long_name: str) -> xr.Dataset:
+    """A run's time series: coordinate ``time`` [s], ``strain`` and each quantity of
+    ``quantities`` (name -> (units, long_name)), one value per sample, from ``ts`` (name ->
+    array)."""
+    ds = xr.Dataset(coords={"time": variable(("time",), ts["time"], "s", "simulated time")},
+                    attrs=attrs)
+    ds["strain"] = variable(("time",), ts["strain"], "1", strain_long_name)
+    add_series(ds, ts, quantities)
+    return ds
+
+
+def add_series(ds: xr.Dataset, ts: dict, quantities: dict) -> None:
+    """Add each quantity of ``quantities`` from ``ts`` to ``ds`` along ``time``."""
+    for name, (units, long_name) in quantities.items():
+        ds[name] = variable(("time",), ts[name], units, long_name)
+
+
+def add_profile(ds: xr.Dataset, profiles, long_name: str) -> None:
+    """Add ``profile_u`` (time, slice) [m s-1], the velocity profile on slices evenly spread over
+    the control volume, with the coordinate ``slice`` (slice centre over its height)."""
+    n = np.asarray(profiles).shape[1]
+    eta = (np.arange(n) + 0.5) / n
+    ds.coords["slice"] = variable(("slice",), eta, "1", "slice centre over the control-volume height")
+    ds["profile_u"] = variable(("time", "slice"), profiles, "m s-1", long_name)
+
+
+def statistics_dataset(stats: dict, quantities: dict, extra: dict, attrs: dict,
+                       ) -> tuple[xr.Dataset, dict]:
+    """(steady.nc dataset, summary): ``name``, ``name_std``, ``name_sem`` of every quantity of
+    ``quantities`` from ``stats`` (name -> (mean, std, sem)), then the 0-d ``extra`` variables
+    (name -> (value, units, long_name)). The summary maps each quantity and its ``_sem``, and each
+    extra variable, to its value (the run record's ``summary``)."""
+    ds = xr.Dataset(attrs=attrs)
+    summary = {}
+    for name, (units, long_name) in quantities.items():
+        mean, std, sem = stats[name]
+        add_statistics(ds, name, mean, std, sem, units, long_name)
+        summary[name], summary[name + "_sem"] = mean, sem
+    for name, (value, units, long_name) in extra.items():
+        ds[name] = variable((), value, units, long_name)
+        summary[name] = value
+    return ds, summary
+
+
 def case_hash(config: dict) -> str:
     """Stable short hash of a configuration mapping (sorted-key JSON, SHA-256, 16 hex digits)."""
     text = json.dumps(config, sort_keys=True, default=str)

@@ -75,7 +75,8 @@ class Progress:
     """Progress line on stderr: ``label: steps a/b (x %), <unit> u, <rate>, ETA``.
 
     ``unit_per_step`` converts steps to the physical measure of progress (strain per step for a
-    shear cell, seconds per step otherwise); ``nodes`` turns the step rate into MLUPS.
+    shear cell, seconds per step otherwise); ``nodes`` turns the step rate into MLUPS. ``emit``
+    receives each line (default: standard error).
     """
 
     label: str
@@ -84,7 +85,7 @@ class Progress:
     unit_per_step: float = 1.0
     nodes: int = 0
     every_s: float = 10.0
-    stream: Any = None
+    emit: Callable[[str], None] | None = None
 
     def __post_init__(self):
         self._t0 = time.perf_counter()
@@ -113,16 +114,20 @@ class Progress:
         else:
             speed = f"{rate:.0f} steps/s"
         pct = 100.0 * steps_done / max(self.total_steps, 1)
-        print(f"{self.label}: step {steps_done}/{self.total_steps} ({pct:.1f} %), "
-              f"{self.unit} {steps_done * self.unit_per_step:.4g}, {speed}, ETA {format_eta(eta)}",
-              file=self.stream or sys.stderr, flush=True)
+        line = (f"{self.label}: step {steps_done}/{self.total_steps} ({pct:.1f} %), "
+                f"{self.unit} {steps_done * self.unit_per_step:.4g}, {speed}, ETA {format_eta(eta)}")
+        if self.emit is None:
+            print(line, file=sys.stderr, flush=True)
+        else:
+            self.emit(line)
 
 
 def run_steps(state, advance: Callable[[Any, int], Any], n_steps: int, *, chunk: int,
               checkpoint_path: str | Path | None = None, checkpoint_every_s: float = 300.0,
               fingerprint: str = "", resume: bool = False, progress: Progress | None = None,
               on_chunk: Callable[[Any, int], None] | None = None,
-              until: Callable[[Any], bool] | None = None):
+              until: Callable[[Any], bool] | None = None,
+              on_error: Callable[[Any, Exception], None] | None = None):
     """Advance ``state`` by ``n_steps`` in chunks of ``chunk`` steps; returns the final state.
 
     ``until(state)``, asked after every chunk, ends the run early when it returns True (a run
@@ -149,7 +154,12 @@ def run_steps(state, advance: Callable[[Any, int], Any], n_steps: int, *, chunk:
     last_save = time.perf_counter()
     while done < n_steps and not stop:
         k = min(chunk, n_steps - done)
-        state = advance(state, k)
+        try:
+            state = advance(state, k)
+        except Exception as err:
+            if on_error is not None:
+                on_error(state, err)
+            raise
         done += k
         if on_chunk is not None:
             on_chunk(state, done)

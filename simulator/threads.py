@@ -7,7 +7,9 @@ with the thread count it was given.
 """
 from __future__ import annotations
 
-from simulator.scenes.config import ConfigError
+import numba
+
+from simulator.config import ConfigError
 
 #: how a workflow job names its thread count in a refusal (Snakemake's ``threads`` of the rule,
 #: from the config key ``threads``)
@@ -19,8 +21,6 @@ def use_threads(threads, name: str = "--threads") -> int:
 
     Refused: a non-integer or a count outside [1, NUMBA_NUM_THREADS] (Numba cannot start more
     threads than it was configured with at import)."""
-    import numba
-
     most = numba.config.NUMBA_NUM_THREADS
     if isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= most:
         raise ConfigError(f"{name}={threads!r} must be an integer in [1, {most}] "

@@ -46,13 +46,13 @@ Measured bounds (tests/test_units.py and tests/lbm/test_stability_window.py just
   limits water at d/dx = 8 to sigma_s <~ 60 Pa, whatever the shear rate.
 - ``COMBINED_STRESS_MAX = 1.25``: the two stress ratios above, each over its own bound, may sum
   to 1.25 at most. Both are density excursions of the same pore fluid (lubrication pressure
-  and transmitted confinement) and they add. Measured on the default campaign of version 0.6.0
-  (gap_d = 1/7, 76 cases run): where one ratio is at its bound and the other small (water,
+  and transmitted confinement) and they add. Measured on the default campaign (gap_d = 1/7,
+  76 cases run) before this bound: where one ratio is at its bound and the other small (water,
   sum <= 1.08) the peak |rho - 1| was 0.038-0.059; with the viscous one at its bound it rose
   with the confining one: sums 1.36, 1.36, 1.71 gave 0.064, 0.068, 0.080, and 0.2 Pa s at
   0.56 s-1 and 50 Pa (sum 1.89) was stopped by the density guard at 0.1018. An excursion of
   a given pressure scales like dt^2, so at 1.25 that case should peak near 0.1018 x 1.25 /
-  1.89 = 0.067; measured with 0.6.1, it ran, steady, at a peak of 0.055. Only slowly
+  1.89 = 0.067; measured with the bound, it ran, steady, at a peak of 0.055. Only slowly
   sheared viscous cases reach the sum: 4 of the 77 default cases (1.04-1.23x the steps),
   and the stability study's 0.75-node gap, which the density guard stopped before and which
   now runs at a peak of 0.052.

@@ -24,7 +24,8 @@ def translating_disk(tau, mach):
     p = make_particles(np.array([[40e-3, 32e-3], [100e-3, 32e-3]]), np.array([4e-3, 4e-3]), 2500.0,
                        kind=np.array([BOTTOM, FREE]), vel=np.array([[u, 0.0], [0.0, 0.0]]))
     fluid = Fluid(Relaxation.mrt(tau), make_boundaries("periodic"))
-    return coupled.build(fluid, FluidState.uniform(64, 128), UNITS, p, ct.law_table(ct.PairLaw(1e4)))
+    return coupled.build(fluid, FluidState.uniform(64, 128), UNITS, p, ct.law_table(ct.PairLaw(1e4)),
+                         gap_lu=1.0)
 
 
 def max_density_excursion(c, s, steps):

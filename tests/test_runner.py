@@ -73,7 +73,7 @@ def test_a_killed_writer_leaves_the_previous_checkpoint_intact(tmp_path):
 def test_progress_line_reports_steps_unit_rate_and_eta():
     out = stdio.StringIO()
     p = runner.Progress("case", total_steps=100, unit="strain", unit_per_step=0.01, nodes=1000,
-                        every_s=0.0, stream=out)
+                        every_s=0.0, emit=lambda line: print(line, file=out))
     p(0)
     p(50)
     line = out.getvalue().splitlines()[-1]

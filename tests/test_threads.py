@@ -1,7 +1,7 @@
 import numba
 import pytest
 
-from simulator.scenes.config import ConfigError
+from simulator.config import ConfigError
 from simulator.threads import use_threads
 
 

@@ -2,8 +2,9 @@
 
 - :mod:`.layout`   the per-case steady.nc layout (names, units) the aggregator reads
 - :mod:`.campaign` aggregate steady.nc files and failure records -> campaign.nc
-- :mod:`.rheology` the paper's laws, eqs. (1)-(3), (6)-(8)
 - :mod:`.lsq`      weighted variable-projection least squares for those laws
 - :mod:`.fits`     αv, fits with covariance and bootstrap errors, collapse residuals -> fits.nc
 - :mod:`.figures`  Figs. 2-6 and the tables of the report
+
+The paper's numbers and laws, eqs. (1)-(3), (6)-(8), are those of :mod:`simulator.rheology`.
 """

@@ -9,9 +9,9 @@ The per-case layout is defined in :mod:`simulator.analysis.layout`. The campaign
   all with ``units`` and ``long_name``;
 - a side table of failed or refused cases on dimension ``failed_case`` (coordinate: the case id)
   with string variables ``failure_status`` and ``failure_message``, so the report can list them;
-- global attributes ``numerics_<key>``: the numerical settings (:class:`simulator.cases.Numerics`)
-  that all cases share, so that a campaign file says how it was computed; the keys whose values
-  differ between cases are named in ``numerics_differing``.
+- global attributes ``<kind>_<key>``: the settings (:data:`layout.SETTING_KINDS`) that all cases
+  share, so that a campaign file says how it was computed; the keys whose values differ between
+  cases are named in ``settings_differing``.
 """
 
 from __future__ import annotations
@@ -46,9 +46,9 @@ def _check_units(path: Path, name: str, attrs: Mapping, expected: str | None) ->
 def load_case(path: str | os.PathLike) -> tuple[str, str, dict[str, float], dict[str, tuple[float, dict]], dict]:
     """Read and validate one steady.nc.
 
-    Returns ``(case, group, parameters, variables, numerics)``: parameters by name in the units
+    Returns ``(case, group, parameters, variables, settings)``: parameters by name in the units
     of ``layout.CASE_PARAMETERS``; variables as name -> (value, attrs) for every 0-d variable;
-    numerics as the file's ``numerics_<key>`` attributes (empty if it has none).
+    settings as the file's ``<kind>_<key>`` attributes (empty if it has none).
     Raises :class:`LayoutError` naming the file and variable on any departure from the layout.
     """
     path = Path(path)
@@ -93,8 +93,8 @@ def load_case(path: str | os.PathLike) -> tuple[str, str, dict[str, float], dict
         for suffix in layout.STAT_SUFFIXES:
             if q + suffix not in variables:
                 raise LayoutError(f"{path}: required variable '{q + suffix}' is missing")
-    numerics = {k: _plain(v) for k, v in ds.attrs.items() if k.startswith("numerics_")}
-    return case, str(group), params, variables, numerics
+    settings = {k: _plain(v) for k, v in ds.attrs.items() if layout.is_setting(k)}
+    return case, str(group), params, variables, settings
 
 
 def _plain(value):
@@ -102,8 +102,8 @@ def _plain(value):
     return value.item() if isinstance(value, np.generic) else value
 
 
-def shared_numerics(per_case: list[dict]) -> tuple[dict, list[str]]:
-    """The ``numerics_<key>`` attributes equal in every case, and the keys that differ (or are
+def common_settings(per_case: list[dict]) -> tuple[dict, list[str]]:
+    """The settings attributes equal in every case, and the keys that differ (or are
     missing from some case)."""
     keys = sorted(set().union(*per_case)) if per_case else []
     shared = {k: per_case[0][k] for k in keys
@@ -221,9 +221,9 @@ def aggregate(
     ds.attrs["n_cases"] = n
     ds.attrs["n_failed"] = len(fails)
     ds.attrs["missing_variables"] = "; ".join(missing)
-    shared, differing = shared_numerics([c[4] for c in cases])
+    shared, differing = common_settings([c[4] for c in cases])
     ds.attrs.update(shared)
-    ds.attrs["numerics_differing"] = ", ".join(differing)
+    ds.attrs["settings_differing"] = ", ".join(differing)
     return stamp(ds, "LBM-DEM visco-inertial campaign: steady-state statistics per case")
 
 

@@ -20,10 +20,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-from . import rheology  # noqa: E402
+from simulator import rheology  # noqa: E402
 from simulator.io import write_text  # noqa: E402
 from .campaign import failures_table  # noqa: E402
-from .fits import PAPER, compare_with_paper  # noqa: E402
+from .paper import PAPER, compare_with_paper  # noqa: E402
 
 MARKERS = "osD^v<>pPX*h"
 

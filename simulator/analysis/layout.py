@@ -13,6 +13,8 @@ Global attributes (case parameters; numbers in the SI units listed in ``CASE_PAR
     ``rho_f``, ``rho_s``     fluid and grain densities                     [kg m-3]
     ``d_mean``               mean grain diameter d                         [m]
     ``Conventions``, ``simulator_version``, ``case_hash``   (carried, not checked)
+    ``<kind>_<key>``         every setting of the case, kind one of ``SETTING_KINDS``
+                             (e.g. ``resolution_gap_d``); carried into the campaign
 
     Attributes cannot carry units in CF, so their units are fixed by this table; a parameter
     written instead as a 0-d variable is also accepted, and then its ``units`` are checked.
@@ -42,6 +44,15 @@ CASE_PARAMETERS: dict[str, tuple[str, str]] = {
     "rho_s": ("kg m-3", "grain density"),
     "d_mean": ("m", "mean grain diameter"),
 }
+
+#: The kinds of settings a case records as ``<kind>_<key>`` attributes (the blocks of a case file).
+SETTING_KINDS = ("material", "resolution", "run", "setup")
+
+
+def is_setting(attribute: str) -> bool:
+    """Whether a steady.nc attribute is one of the case's settings."""
+    return attribute.split("_", 1)[0] in SETTING_KINDS and "_" in attribute
+
 
 #: The four control parameters of the campaign (the paper's Fig. 2 groups vary one or two).
 CONTROL_PARAMETERS = ("eta_f", "gamma_dot_imposed", "sigma_s", "density_ratio")

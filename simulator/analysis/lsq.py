@@ -23,7 +23,7 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from . import rheology
+from simulator import rheology
 
 
 class FitError(RuntimeError):

@@ -1,7 +1,11 @@
-"""Checks every benchmark shares: enough repetitions for a median, a valid thread count."""
+"""What every benchmark shares: enough repetitions for a median, a valid thread count, and a
+fluid state advanced by the step being timed."""
 from __future__ import annotations
 
-from simulator.scenes.config import ConfigError
+from dataclasses import dataclass
+
+from simulator.config import ConfigError
+from simulator.lbm.solver import Fluid, FluidState, step
 from simulator.threads import use_threads
 
 
@@ -18,3 +22,18 @@ def prepare(reps: int, threads: int) -> None:
     if reps < 5:
         raise SystemExit(f"--reps={reps}: a median needs at least 5 repetitions")
     set_threads(threads)
+
+
+@dataclass
+class FluidSteps:
+    """``steps(n)`` advances ``state`` by n pure fluid steps (the reference a coupled or kernel
+    rate is quoted against); ``state`` is the latest."""
+
+    fluid: Fluid
+    state: FluidState
+
+    def __call__(self, n: int) -> None:
+        s = self.state
+        for _ in range(n):
+            s = step(self.fluid, s)
+        self.state = s

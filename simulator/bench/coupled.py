@@ -27,13 +27,13 @@ import time
 import numpy as np
 
 from simulator import units
-from simulator.bench.common import prepare
+from simulator.bench.common import FluidSteps, prepare
 from simulator.coupling import step as coupled
 from simulator.dem import contacts as ct
 from simulator.dem.particles import BOTTOM, FREE, make_particles
 from simulator.lbm.boundaries import make_boundaries
 from simulator.lbm.collision import Relaxation
-from simulator.lbm.solver import Fluid, FluidState, step
+from simulator.lbm.solver import Fluid, FluidState
 
 D_SI, D_OVER_DX, RHO_S, RHO_F, NU, U_MAX, KN = 2.5e-3, 8.0, 2600.0, 1000.0, 1e-5, 0.28, 1e5
 
@@ -86,7 +86,7 @@ def build(nx: int, ny: int, phi: float, fused: bool = True, nu_si: float = NU):
     p = make_particles(pos * u.dx_si, np.full(len(pos), r_lu * u.dx_si), RHO_S, kind=kind, vel=vel)
     law = ct.law_table(ct.PairLaw(KN, 0.5, 0.4))
     fluid = Fluid(Relaxation.mrt(lat.tau), make_boundaries("walls"))
-    c, s = coupled.build(fluid, FluidState.uniform(ny, nx), u, p, law, fused=fused)
+    c, s = coupled.build(fluid, FluidState.uniform(ny, nx), u, p, law, gap_lu=1.0, fused=fused)
     return lat, fluid, c, s, pos
 
 
@@ -99,14 +99,8 @@ def _rate(fn, nodes, steps):
 def run(args) -> dict:
     prepare(args.reps, args.threads)
     lat, fluid, c, s, pos = build(args.nx, args.ny, args.phi, args.path == "fused")
-    fstate = [FluidState.uniform(args.ny, args.nx)]
+    fluid_steps = FluidSteps(fluid, FluidState.uniform(args.ny, args.nx))
     cstate = [s]
-
-    def fluid_steps(n):
-        st = fstate[0]
-        for _ in range(n):
-            st = step(fluid, st)
-        fstate[0] = st
 
     def coupled_steps(n):
         cstate[0] = coupled.advance(c, cstate[0], n)

@@ -15,6 +15,8 @@ import statistics
 import time
 
 from simulator.bench.common import set_threads
+from simulator.dem.integrate import advance
+from simulator.scenes.dry_shear import Config, build
 
 
 def add_arguments(parser) -> None:
@@ -28,9 +30,6 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> dict:
-    from simulator.dem.integrate import advance
-    from simulator.scenes.dry_shear import Config, build
-
     set_threads(args.threads)
     aspect = 20.0 / 400 ** 0.5  # cell length / sqrt(N): the 400-grain cell is 20 d long
     spring = {} if args.kt_ratio is None else {"kt_ratio": args.kt_ratio}

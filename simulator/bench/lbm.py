@@ -15,10 +15,10 @@ import time
 
 import numpy as np
 
-from simulator.bench.common import prepare
+from simulator.bench.common import FluidSteps, prepare
 from simulator.bench.roofline import triad_gbs
 from simulator.lbm.collision import Relaxation
-from simulator.lbm.solver import Fluid, FluidState, step
+from simulator.lbm.solver import Fluid, FluidState
 from simulator.lbm.stream import stream_collide
 
 BYTES_PER_NODE = 2 * 9 * 8
@@ -55,13 +55,7 @@ def run(args) -> dict:
     state = FluidState.at_equilibrium(1 + 1e-3 * rng.standard_normal(shape), 1e-2 * rng.standard_normal(shape),
                                       1e-2 * rng.standard_normal(shape))
     fluid = Fluid(Relaxation.mrt(0.8))
-    holder = [state]
-
-    def full_steps(n):
-        s = holder[0]
-        for _ in range(n):
-            s = step(fluid, s)
-        holder[0] = s
+    full_steps = FluidSteps(fluid, state)
 
     r = fluid.relaxation
     a, b, nx = state.f, state.f_next, state.nx
@@ -75,7 +69,7 @@ def run(args) -> dict:
     mlups, mlups_best = _median_mlups(full_steps, nodes, args.reps, args.seconds)
     kernel, kernel_best = _median_mlups(kernel_steps, nodes, args.reps, args.seconds)
     bw = triad_gbs()
-    if not np.isfinite(holder[0].f).all():
+    if not np.isfinite(full_steps.state.f).all():
         raise SystemExit("benchmark state became non-finite: the timing would be meaningless")
     return {
         "benchmark": "lbm", "collision": "MRT (D2Q9, paper basis, Lambda=3/16)", "tau": 0.8,

@@ -50,7 +50,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numba import njit, prange
 
-from simulator.coupling.mapping import GAP_LU, KERNEL, Mapping, map_grains, nearest_image
+from simulator.coupling.mapping import KERNEL, Mapping, map_grains, nearest_image
 from simulator.lbm import solver
 from simulator.lbm.stream import stream_collide
 from simulator.lbm.lattice import EX, EY, OPP, W
@@ -280,8 +280,8 @@ class MovingGrains:
     ``apply`` runs them as the last halo filler (the mapping must list its links);
     :func:`stream_with_grains` is the other way of the module docstring.
 
-    ``galilean_invariant`` (default) selects Wen et al.'s exchange; False gives the classical
-    one, which together with the covering/uncovering impulses of ``move_grains`` conserves fluid
+    ``galilean_invariant`` selects Wen et al.'s exchange; False (what the coupled step uses)
+    gives the classical one, which together with the covering/uncovering impulses of ``move_grains`` conserves fluid
     + grain momentum exactly but makes the force noisier (see :mod:`simulator.coupling.refill`).
     """
 
@@ -293,8 +293,8 @@ class MovingGrains:
     torque_lu: np.ndarray
     mass_lu: np.ndarray
     share_lu: np.ndarray
-    rho_solid: float = 1.0
-    galilean_invariant: bool = True
+    rho_solid: float
+    galilean_invariant: bool
 
     def __post_init__(self):
         n = self.mapping.n_grains
@@ -309,11 +309,12 @@ class MovingGrains:
             raise ValueError(f"rho_solid={self.rho_solid!r} must be > 0 (the fluid's mean density)")
 
     @classmethod
-    def build(cls, pos_lu, radius_lu, ny: int, nx: int, vel_lu=None, omega_lu=None,
-              gap_lu: float = GAP_LU, rho_solid: float = 1.0,
-              galilean_invariant: bool = True, links: bool = True) -> "MovingGrains":
+    def build(cls, pos_lu, radius_lu, ny: int, nx: int, vel_lu=None, omega_lu=None, *,
+              gap_lu: float, galilean_invariant: bool, rho_solid: float = 1.0,
+              links: bool = True) -> "MovingGrains":
         """Map the grains and allocate the force buffers (velocities default to rest).
-        ``links=False``: the mapping counts its links without listing them (for
+        ``gap_lu``: contact minus hydrodynamic radius [nodes]; ``galilean_invariant``: the
+        exchange (class docstring). ``links=False``: the mapping counts its links without listing them (for
         :func:`stream_with_grains` only)."""
         mapping = map_grains(pos_lu, radius_lu, ny, nx, gap_lu, links)
         n = mapping.n_grains

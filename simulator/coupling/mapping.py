@@ -11,7 +11,7 @@ touching disks do not seal the pore between them (in 2D they would). Every node 
 the contact point P of two touching disks is at least r - gap = r_h from both centres, hence
 fluid; a closed disk of radius sqrt(2)/2 (the covering radius of the unit square lattice) always
 contains a node, so ``gap >= sqrt(2)/2`` guarantees at least one fluid node between touching
-disks whatever their position. The default is one node.
+disks whatever their position. The scene chooses the gap (no default here).
 
 A *boundary link* (x_f, j) joins a fluid node x_f to the solid node x_f + e_j (j points from the
 fluid into the solid); moving-boundary bounce-back (:mod:`simulator.coupling.exchange`) acts on
@@ -30,12 +30,10 @@ from numba import njit
 
 from simulator.lbm.lattice import EX, EY
 
-#: default gap between contact and hydrodynamic radius, in nodes
-GAP_LU = 1.0
 #: smallest gap that keeps a fluid node between any two touching disks (see the module docstring)
 GAP_MIN_LU = math.sqrt(2.0) / 2.0
-#: smallest gap for which a remap keeps the links of grains that crossed no node: their disks
-#: stay > sqrt(2) apart for contact overlaps below 2 (SKIP_GAP_LU - GAP_MIN_LU) = 0.4 node
+#: smallest gap for which a remap keeps the links of grains that crossed no node (their disks
+#: stay > sqrt(2) apart for contact overlaps below 2 (SKIP_GAP_LU - GAP_MIN_LU) = 0.4 node)
 SKIP_GAP_LU = GAP_MIN_LU + 0.2
 
 KERNEL = dict(cache=True, error_model="numpy")
@@ -93,14 +91,14 @@ class Mapping:
         return self.owner[1:-1, 1:-1] < 0
 
 
-def hydrodynamic_radius(radius_lu, gap_lu: float = GAP_LU) -> np.ndarray:
+def hydrodynamic_radius(radius_lu, gap_lu: float) -> np.ndarray:
     """r_h = r - gap, refused where it leaves no fluid node between touching disks or no disk."""
     radius_lu = np.asarray(radius_lu, dtype=np.float64).reshape(-1)
     if not (np.isfinite(gap_lu) and gap_lu >= GAP_MIN_LU):
         raise ValueError(
             f"gap_lu={gap_lu!r} leaves no fluid node between touching disks (needs gap_lu >= "
-            f"sqrt(2)/2 = {GAP_MIN_LU:.4f} nodes, the covering radius of the lattice); use the "
-            f"default gap_lu={GAP_LU} or larger, or refine the lattice to keep the same gap in m")
+            f"sqrt(2)/2 = {GAP_MIN_LU:.4f} nodes, the covering radius of the lattice); use a larger "
+            f"gap_lu, or refine the lattice to keep the same gap in m")
     r_h = radius_lu - gap_lu
     bad = np.flatnonzero(~(r_h > 0))
     if bad.size:
@@ -396,23 +394,18 @@ def _positions(pos_lu, n: int) -> np.ndarray:
     return pos
 
 
-def _check_positions(pos_lu, r_h, nx: int) -> np.ndarray:
-    pos = _positions(pos_lu, r_h.shape[0])
-    wide = np.flatnonzero(2.0 * r_h >= nx)
-    if wide.size:
-        raise ValueError(f"grain {wide[0]}: hydrodynamic diameter {2 * r_h[wide[0]]:.3g} lu is not "
-                         f"smaller than the periodic length nx={nx}; use a longer box")
-    return pos
-
-
-def map_grains(pos_lu, radius_lu, ny: int, nx: int, gap_lu: float = GAP_LU,
+def map_grains(pos_lu, radius_lu, ny: int, nx: int, gap_lu: float,
                links: bool = True) -> Mapping:
     """Solid nodes and links of grains at ``pos_lu`` (N, 2) with contact radii ``radius_lu`` (N,)
     on an (ny, nx) lattice, all in lattice units. Allocates the owner map once (use
     :func:`remap` as grains move). ``links=False`` counts the links without listing them (the
     fused step needs only the counts; every remap keeps the choice)."""
     r_h = hydrodynamic_radius(radius_lu, gap_lu)
-    pos = _check_positions(pos_lu, r_h, nx)
+    pos = _positions(pos_lu, r_h.shape[0])
+    wide = np.flatnonzero(2.0 * r_h >= nx)
+    if wide.size:
+        raise ValueError(f"grain {wide[0]}: hydrodynamic diameter {2 * r_h[wide[0]]:.3g} lu is not "
+                         f"smaller than the periodic length nx={nx}; use a longer box")
     owner = np.full((ny + 2, nx + 2), -1, dtype=np.int64)
     return _build(owner, pos, r_h, gap_lu, links)
 

@@ -40,7 +40,7 @@ largest DEM step both bounds allow, never a number chosen by hand.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -133,11 +133,12 @@ def lattice_view(units: LatticeUnits, p: Particles):
 
 
 def build(fluid: solver.Fluid, fluid_state: solver.FluidState, units: LatticeUnits,
-          particles: Particles, law: np.ndarray, *, gap_lu: float = 1.0,
+          particles: Particles, law: np.ndarray, *, gap_lu: float,
           virtual_mass: float = 0.0, average: bool = True, grain_force_si=None,
           dt_fraction: float = integrate.DEFAULT_DT_FRACTION, wall=None, fused: bool = True):
     """(Coupling, CoupledState) for ``particles`` (SI, true masses) in ``fluid``.
 
+    ``gap_lu``: contact minus hydrodynamic radius [nodes] (:mod:`simulator.coupling.mapping`).
     The DEM step is dt / n_sub with n_sub from :func:`subcycle_ratio`. ``average`` (default) holds
     the two-step mean force; ``virtual_mass`` = C_V > 0 adds C_V rho_f pi r_h^2 to the free
     grains (Schwarz et al. 2015, :mod:`simulator.coupling.light`; measured to help only with the

@@ -37,7 +37,7 @@ m_eff = m_i m_j / (m_i + m_j) (= m_i against a glued grain or a wall), and
 zeta_n = -ln e / sqrt(pi^2 + ln^2 e). The tangential stiffness is given as kt / kn.
 
 Parameters are a table ``law[type_i, type_j, :] = (kn, zeta_n, zeta_t, mu_s, kt)`` over the types
-FREE, BOTTOM, TOP (particle kinds) and PLANE (a flat wall), so that e.g. the top wall is
+FREE, BOTTOM, TOP (particle kinds) and TYPE_FLAT_WALL (the flat top wall), so that e.g. the top wall is
 frictionless while grains have mu_s = 0.4.
 
 Why the law is a module-level function and not a kernel argument: Numba can take a jitted
@@ -56,7 +56,8 @@ from numba import njit
 from simulator.dem.neighbours import NeighbourList
 from simulator.dem.particles import BOTTOM, FREE, TOP, Particles
 
-PLANE = 3
+#: the law-table type of the flat top wall (after the particle kinds FREE, BOTTOM, TOP)
+TYPE_FLAT_WALL = 3
 N_TYPES = 4
 KN, ZETA_N, ZETA_T, MU_S, KT = 0, 1, 2, 3, 4
 N_LAW = 5
@@ -131,7 +132,7 @@ def law_table(grain: PairLaw, bottom: PairLaw | None = None, top: PairLaw | None
     """
     table = np.empty((N_TYPES, N_TYPES, N_LAW))
     table[:, :] = grain.row()
-    for t, law in ((BOTTOM, bottom), (TOP, top), (PLANE, plane)):
+    for t, law in ((BOTTOM, bottom), (TOP, top), (TYPE_FLAT_WALL, plane)):
         if law is not None:
             table[FREE, t] = table[t, FREE] = law.row()
     return table
@@ -253,7 +254,7 @@ def accumulate_plane_forces(y_wall, side, vx_wall, vy_wall, pos, vel, omega, vel
         vt = -rvx * ny
         vt_half = -(vel_half[i, 0] - vx_wall - omega_half[i] * lever * ny) * ny
         fn, ft, xi[i] = pair_force(overlap, vn, vt, xi[i] + vt_half * dt, 1.0 / inv_mass[i],
-                                   law[FREE, PLANE])
+                                   law[FREE, TYPE_FLAT_WALL])
         fx = -ft * ny
         fy = -fn * ny
         force[i, 0] += fx

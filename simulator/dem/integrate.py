@@ -47,7 +47,8 @@ from numba import njit
 
 from simulator.dem import contacts as ct
 from simulator.dem import walls as wl
-from simulator.dem.neighbours import NeighbourList, needs_rebuild, rebuild, rebuild_pairs
+from simulator.dem.neighbours import (NeighbourList, make_neighbour_list, needs_rebuild, rebuild,
+                                      rebuild_pairs)
 from simulator.dem.particles import FREE, Particles
 
 DEFAULT_DT_FRACTION = 1.0 / 50.0
@@ -173,8 +174,8 @@ def _forces(pos, vel, omega, vel_half, omega_half, dt, radius, inv_mass, kind, l
     wall_state[wl.FY] = 0.0
     ct.accumulate_pair_forces(pairs, n_pairs, pos, vel, omega, vel_half, omega_half, dt, radius,
                               inv_mass, kind, law, length_x, xi, force, torque)
-    if int(wall_params[3]) == wl.PLANE:
-        fx, fy = ct.accumulate_plane_forces(wall_state[wl.Y], 1, wall_params[2],
+    if int(wall_params[wl.PARAM_MODE]) == wl.MODE_FLAT:
+        fx, fy = ct.accumulate_plane_forces(wall_state[wl.Y], 1, wall_params[wl.PARAM_VX],
                                             wall_state[wl.VY], pos, vel, omega, vel_half,
                                             omega_half, dt, radius, inv_mass, kind, law, xi_wall,
                                             force, torque)
@@ -279,8 +280,6 @@ def make_system(p: Particles, law: np.ndarray, length_x: float, wall: wl.TopWall
                 dt_si: float | None = None, dt_fraction: float = DEFAULT_DT_FRACTION,
                 skin: float | None = None) -> DEMSystem:
     """Validate, build the neighbour list, choose dt and evaluate the initial forces."""
-    from simulator.dem.neighbours import make_neighbour_list
-
     if not length_x > 0:
         raise ValueError(f"length_x must be > 0 (got {length_x})")
     if np.any(law[..., ct.KN] <= 0):

@@ -98,13 +98,13 @@ class CellGeometry:
 
 
 def shear_cell(n_grains: int, length_x: float, d_mean: float, rho_s: float, law: np.ndarray,
-               sigma_s: float, rng: np.random.Generator, top: int = wl.ROUGH,
+               sigma_s: float, rng: np.random.Generator, top: int = wl.MODE_ROUGH,
                loose_fraction: float = 0.4, dt_fraction: float | None = None,
                y_base: float = 0.0) -> CellGeometry:
     """Bottom glued layer (standing on the line y = y_base), n_grains free grains placed at
     random, top wall above them.
 
-    top = walls.ROUGH: a glued grain layer (dry shear); walls.PLANE: a flat wall. The wall mass
+    top = walls.MODE_ROUGH: a glued grain layer (dry shear); walls.MODE_FLAT: a flat wall. The wall mass
     is the mass of one layer of grains across the cell (rho_s L d), a choice that lets it follow
     the packing within a few contact times without adding much inertia.
     """
@@ -122,7 +122,7 @@ def shear_cell(n_grains: int, length_x: float, d_mean: float, rho_s: float, law:
     free = make_particles(pos, radius, rho_s)
     parts = [bottom, free]
     y_wall = y_bottom + height
-    if top == wl.ROUGH:
+    if top == wl.MODE_ROUGH:
         # the glued grains hang below the wall line: keep them clear of the placement band
         y_wall += 2.0 * d_mean / 1.6 * 1.01
         parts.append(glued_layer(length_x, d_mean, y_wall, TOP, rng, facing=-1))

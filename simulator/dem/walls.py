@@ -3,19 +3,19 @@
 Bottom: grains of kind BOTTOM glued in place (inv_mass = 0, zero velocity): a rough fixed wall.
 
 Top: a rigid wall of mass M per unit depth at height y_w, either
-  * ``ROUGH``: grains of kind TOP glued to it (the dry-shear top wall), or
-  * ``PLANE``: a flat line y = y_w touching the grains with the (FREE, PLANE) row of the law
+  * ``MODE_ROUGH``: grains of kind TOP glued to it (the dry-shear top wall), or
+  * ``MODE_FLAT``: a flat line y = y_w touching the grains with the (FREE, TYPE_FLAT_WALL) row of the law
     table (frictionless in the paper's immersed set-up),
 moving horizontally at the imposed velocity vx (0 when it only confines) and vertically by
 
     M d^2 y_w / dt^2 = F_y + F_y^ext - sigma_s L_x,                               (walls eq.)
 
 where F_y is the vertical force of the grains on the wall (per unit depth), F_y^ext the external
-(hydrodynamic) force on the wall's glued grains (a ROUGH wall immersed in a fluid is pushed by
+(hydrodynamic) force on the wall's glued grains (a rough wall immersed in a fluid is pushed by
 the fluid it displaces; without it the wall moves freely through the fluid and pumps it through
 the packing), and sigma_s L_x the imposed confining force. The horizontal reaction F_x is recorded: -F_x / L_x is the shear stress
 the wall transmits, an independent check of the contact stress in the control volume.
-``FIXED`` is a top wall that does not move (used by conservation tests).
+``MODE_FIXED`` is a top wall that does not move (used by conservation tests).
 """
 from __future__ import annotations
 
@@ -26,19 +26,22 @@ from numba import njit
 
 from simulator.dem.particles import BOTTOM, TOP, Particles
 
-NONE = 0
-ROUGH = 1
-PLANE = 2
-FIXED = 3
-# state indices
+#: top-wall modes (TopWall.mode)
+MODE_NONE = 0
+MODE_ROUGH = 1
+MODE_FLAT = 2
+MODE_FIXED = 3
+#: indices of TopWall.state
 Y, VY, FX, FY = 0, 1, 2, 3
+#: indices of TopWall.params
+PARAM_MASS, PARAM_SIGMA_S, PARAM_VX, PARAM_MODE = 0, 1, 2, 3
 
 
 @dataclass(frozen=True)
 class TopWall:
     """state = [y_w (m), vy (m s-1), F_x, F_y (N m-1, force of the grains on the wall)];
     params = [mass (kg m-1), sigma_s (Pa), vx (m s-1), mode]; xi (N,) the tangential spring
-    elongation of each grain on a PLANE wall [m] (contact history; sized by
+    elongation of each grain on a flat wall [m] (contact history; sized by
     ``integrate.make_system``). Contents change in place."""
 
     state: np.ndarray
@@ -51,16 +54,16 @@ class TopWall:
 
     @property
     def mode(self) -> int:
-        return int(self.params[3])
+        return int(self.params[PARAM_MODE])
 
     def set_velocity_x(self, vx_si: float) -> None:
-        self.params[2] = vx_si
+        self.params[PARAM_VX] = vx_si
 
 
 def make_top_wall(mode: int, y_si: float, mass_si: float = np.inf, sigma_s_si: float = 0.0,
                   vx_si: float = 0.0) -> TopWall:
     """Refuses a non-positive mass or negative stress for a wall that moves."""
-    if mode in (ROUGH, PLANE):
+    if mode in (MODE_ROUGH, MODE_FLAT):
         if not mass_si > 0 or not np.isfinite(mass_si):
             raise ValueError(f"top wall mass_si must be finite and > 0 (got {mass_si}); "
                              "the mass of one layer of grains is a good choice")
@@ -71,39 +74,39 @@ def make_top_wall(mode: int, y_si: float, mass_si: float = np.inf, sigma_s_si: f
 
 
 def no_wall() -> TopWall:
-    return make_top_wall(NONE, 0.0)
+    return make_top_wall(MODE_NONE, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
 def wall_kick(state, params, length_x, half_dt, ext_force, kind):
-    """Half-step velocity update of the wall, eq. (walls eq.); a FIXED or absent wall stays."""
-    mode = int(params[3])
-    if mode == ROUGH or mode == PLANE:
+    """Half-step velocity update of the wall, eq. (walls eq.); a fixed or absent wall stays."""
+    mode = int(params[PARAM_MODE])
+    if mode == MODE_ROUGH or mode == MODE_FLAT:
         f_ext = 0.0
-        if mode == ROUGH:
+        if mode == MODE_ROUGH:
             for i in range(kind.shape[0]):
                 if kind[i] == TOP:
                     f_ext += ext_force[i, 1]
-        state[VY] += half_dt * (state[FY] + f_ext - params[1] * length_x) / params[0]
+        state[VY] += half_dt * (state[FY] + f_ext - params[PARAM_SIGMA_S] * length_x) / params[PARAM_MASS]
 
 
 @njit(cache=True, error_model="numpy")
 def carry_glued(vel, kind, state, params):
-    """Glued TOP grains move with a ROUGH wall (written: vel of the TOP grains)."""
-    if int(params[3]) != ROUGH:
+    """Glued TOP grains move with a rough wall (written: vel of the TOP grains)."""
+    if int(params[PARAM_MODE]) != MODE_ROUGH:
         return
     for i in range(kind.shape[0]):
         if kind[i] == TOP:
-            vel[i, 0] = params[2]
+            vel[i, 0] = params[PARAM_VX]
             vel[i, 1] = state[VY]
 
 
 @njit(cache=True, error_model="numpy")
 def collect_wall_force(force, kind, state, params):
-    """F_x, F_y of the grains on a ROUGH wall = sum of the contact forces on its glued grains.
+    """F_x, F_y of the grains on a rough wall = sum of the contact forces on its glued grains.
 
-    Adds to state[FX], state[FY] (the PLANE contribution is added by the plane loop)."""
-    if int(params[3]) != ROUGH:
+    Adds to state[FX], state[FY] (the flat wall's contribution is added by the plane loop)."""
+    if int(params[PARAM_MODE]) != MODE_ROUGH:
         return
     fx = 0.0
     fy = 0.0

@@ -39,7 +39,3 @@ def fit_shear_rate(y: np.ndarray, u: np.ndarray) -> tuple[float, float, float]:
     r2 = 1.0 - np.sum(res**2) / ss_tot if ss_tot > 0 else float("nan")
     return float(slope), float(intercept), float(r2)
 
-
-def inertial_number(gamma_dot: float, d_mean: float, rho_s: float, sigma_n: float) -> float:
-    """I = gamma_dot d (rho_s / sigma_n)^(1/2) (paper, Sec. III)."""
-    return float(abs(gamma_dot) * d_mean * np.sqrt(rho_s / sigma_n)) if sigma_n > 0 else float("nan")

@@ -8,7 +8,7 @@ the estimates rise until the blocks decorrelate, then scatter about the plateau,
 a slightly conservative plateau value (its own relative error is ~ 1/sqrt(2 (MIN_BLOCKS - 1))).
 
 Known limit: on a short record the plateau is not reached when the correlation time exceeds
-the longest block. Measured on AR(1) series (400 realisations each, 2026-12-13): for 150
+the longest block. Measured on AR(1) series (400 realisations each): for 150
 samples the estimate is 0.80 / 0.56 / 0.42 / 0.30 of the true SEM at lag-1 correlation 0.5 /
 0.8 / 0.9 / 0.95 (8 blocks: 0.97 / 0.83 / 0.70 / 0.54); on the viscous shear cells' series
 the SEM of Phi and of the wall height roughly doubles from 32 to 8 blocks. Fewer blocks are no
@@ -16,7 +16,7 @@ cure: with 8, a transient of 25x the noise over the first tenth of the record in
 longest blocks' scatter until the record is called steady from its start
 (tests/diagnostics/test_steady.py::test_steady_start_after_transient fails). So the steady test
 keeps 32 blocks and may call a slowly fluctuating case unsteady, and the fits floor each case's
-SEM with the measured run-to-run scatter (:data:`simulator.analysis.fits.SEM_FLOOR`).
+SEM with the measured run-to-run scatter (:data:`simulator.analysis.fitting.SEM_FLOOR`).
 
 Steady-state criterion: the steady window starts at the earliest candidate time
 t_k = k T / N_CANDIDATES (k = 0 .. half of them, so that at least half the record is kept) at
@@ -24,14 +24,27 @@ which, for every monitored series, the means of the two halves of [t_k, T] agree
 Z_DRIFT = 2 combined standard errors:  |m1 - m2| < 2 sqrt(sem1^2 + sem2^2).
 A transient or a drift makes the halves differ by more than their noise; a series with no such
 window is reported as not steady (None).
+
+A run's steady window (:class:`SteadyRule`): the test above on the series a scene names, after
+the strain it discards (ramp and transient), the window spanning at least the averaging strain
+the scene asks for; a record without one is averaged over the last half of what follows the
+discarded strain and flagged not steady. Homogeneity (:func:`homogeneity`): the linear fit of the
+time-averaged grain velocity profile over the window has R2 >= HOMOGENEITY_R2 (the instantaneous
+profiles of small cells are too noisy to judge by).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+
+from simulator.diagnostics.profile import fit_shear_rate
 
 MIN_BLOCKS = 32
 N_CANDIDATES = 20
 Z_DRIFT = 2.0
+#: a case is homogeneous if its time-averaged velocity profile's linear fit has this R2
+HOMOGENEITY_R2 = 0.95
 
 
 def block_sem(x: np.ndarray, min_blocks: int = MIN_BLOCKS) -> float:
@@ -78,3 +91,72 @@ def steady_start(series: list[np.ndarray], n_candidates: int = N_CANDIDATES) -> 
         if all(halves_agree(np.asarray(s)[i0:n]) for s in series):
             return i0
     return None
+
+
+@dataclass(frozen=True)
+class SteadyRule:
+    """Where a run's steady window starts (module docstring): after ``skip_strain``, the earliest
+    start from which every series of ``series`` passes :func:`steady_start`, provided the window
+    spans at least ``min_span_strain`` (samples are ``sample_strain`` apart)."""
+
+    series: tuple[str, ...]
+    skip_strain: float
+    min_span_strain: float
+    sample_strain: float
+
+    def first_after_skip(self, strain) -> int | None:
+        """Index of the first sample past ``skip_strain`` (None if the record ends before)."""
+        after = np.flatnonzero(np.asarray(strain) >= self.skip_strain)
+        return int(after[0]) if after.size else None
+
+    def window_start(self, ts: dict) -> int | None:
+        """First sample of the steady window of the record ``ts`` (name -> series, with
+        ``strain``), or None if there is none yet."""
+        strain = np.asarray(ts["strain"])
+        first = self.first_after_skip(strain)
+        if first is None:
+            return None
+        i0 = steady_start([np.asarray(ts[k])[first:] for k in self.series])
+        if i0 is None:
+            return None
+        start = first + i0
+        span = strain[-1] - strain[start] + self.sample_strain  # samples are sample_strain apart ...
+        return start if span >= self.min_span_strain - 0.5 * self.sample_strain else None  # ... about
+
+    def averaging_start(self, ts: dict) -> tuple[int, bool]:
+        """(first sample averaged, steady): the steady window's start, or the last half of the
+        record past ``skip_strain`` when there is no window (then not steady)."""
+        i0 = self.window_start(ts)
+        if i0 is not None:
+            return i0, True
+        first = self.first_after_skip(ts["strain"])
+        first = 0 if first is None else first
+        return first + (len(ts["strain"]) - first) // 2, False
+
+
+def homogeneity(profiles: np.ndarray) -> tuple[float, bool]:
+    """(R2, homogeneous) of the linear fit of the time-averaged profile of ``profiles`` (samples,
+    slices), the slices evenly spread over the control volume's height."""
+    mean_u = np.nanmean(profiles, axis=0)
+    n = mean_u.size
+    _, _, r2 = fit_shear_rate((np.arange(n) + 0.5) / n, mean_u)
+    return r2, bool(r2 >= HOMOGENEITY_R2)
+
+
+def window_flags(ts: dict, start: int, is_steady: bool) -> dict:
+    """The 0-d variables every steady.nc carries beside its statistics (name -> (value, units,
+    long_name)): whether a window was found, where the averaging starts, and the homogeneity
+    of the time-averaged velocity profile ``ts["profile_u"]`` over it."""
+    r2_mean, homogeneous = homogeneity(np.asarray(ts["profile_u"])[start:])
+    return {"steady": (int(is_steady), "1", "1 if a steady window was detected, else 0"),
+            "steady_start_strain": (float(ts["strain"][start]), "1",
+                                    "strain at which the averaging window starts"),
+            "profile_r2_mean": (r2_mean, "1", "R2 of the linear fit of the time-averaged grain "
+                                "velocity profile over the steady window"),
+            "homogeneous": (int(homogeneous), "1", f"1 if the time-averaged profile has R2 >= "
+                            f"{HOMOGENEITY_R2}, else 0")}
+
+
+def window_statistics(ts: dict, names, start: int) -> dict[str, tuple[float, float, float]]:
+    """name -> (mean, std, sem) of each series of ``names`` from sample ``start`` on."""
+    return {name: summarize(np.asarray(ts[name])[start:]) for name in names}

@@ -68,7 +68,7 @@ class Relaxation:
         (tests/lbm/test_stability_window.py): with the magic s_q, which tends to 0 as tau -> 1/2,
         Lallemand & Luo's s_e = 1.19, s_eps = 1.4 make the shear layer blow up below tau = 0.52,
         while s_e = s_eps = s_nu stays stable down to tau = 0.503. The shear cell uses
-        s_e = s_eps = 1.5 (``Numerics.bulk_rate``), which an undriven packing needs at low tau
+        s_e = s_eps = 1.5 (``resolution.bulk_rate``), which an undriven packing needs at low tau
         (tests/coupling/test_undriven_packing.py).
         """
         _check_tau(tau)

@@ -1,0 +1,49 @@
+"""Scenes: builders that compose only the parts a scene needs, behind one interface.
+
+``SCENES`` maps a scene kind (the top-level ``scene:`` key of a YAML file) to the module that
+declares it (a :class:`simulator.scenes.interface.Scene` named ``SCENE``). Adding a scene is one
+line here. A scene never imports another scene; what they share lives below them
+(:mod:`simulator.diagnostics`, :mod:`simulator.runner`, :mod:`simulator.io`,
+:mod:`simulator.scenes.cost`).
+"""
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+
+import yaml
+
+from simulator.config import ConfigError
+from simulator.scenes.interface import Scene
+
+SCENES = {
+    "box": "simulator.scenes.box",
+    "dry_shear": "simulator.scenes.dry_shear",
+    "shear_cell": "simulator.scenes.shear_cell",
+}
+
+
+def scene(kind: str) -> Scene:
+    """The scene of a kind; refuses an unknown one, listing the known."""
+    if kind not in SCENES:
+        raise ConfigError(f"key 'scene' = {kind!r} is not one of {sorted(SCENES)}")
+    return importlib.import_module(SCENES[kind]).SCENE
+
+
+def load_scene(path: str | Path):
+    """(scene, validated config) from a YAML scene file; ConfigError names the file and key."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such scene file")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML ({err})") from err
+    if not isinstance(data, dict) or "scene" not in data:
+        raise ConfigError(f"{path}: missing key 'scene' (one of {sorted(SCENES)})")
+    data = dict(data)
+    try:
+        found = scene(data.pop("scene"))
+        return found, found.load(data)
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from err

@@ -36,6 +36,7 @@ import dataclasses
 import math
 import time
 from dataclasses import asdict, dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -43,19 +44,21 @@ import xarray as xr
 
 from simulator import io, units
 from simulator.coupling import step as coupled
-from simulator.coupling.mapping import GAP_LU, GAP_MIN_LU, hydrodynamic_radius
+from simulator.coupling.mapping import GAP_MIN_LU, hydrodynamic_radius
 from simulator.dem import contacts as ct
 from simulator.dem import integrate
 from simulator.dem.particles import BOTTOM, FREE, make_particles
 from simulator.lbm import fields, solver
 from simulator.lbm.boundaries import make_boundaries
 from simulator.lbm.collision import Relaxation
-from simulator.scenes.config import ConfigError, described, from_mapping
+from simulator.config import described, from_mapping
+from simulator.scenes import cost
+from simulator.scenes.interface import Scene, to_stderr
 
 MOTIONS = ("free", "fixed", "prescribed")
-
-
-
+#: the default gap between contact and hydrodynamic radius of a box scene: one node, the
+#: paper's "at least one fluid node" between touching grains
+GAP_LU = 1.0
 
 @dataclass(frozen=True)
 class Grain:
@@ -257,17 +260,6 @@ def build(cfg: Config) -> Built:
 
 
 # --------------------------------------------------------------------------- running
-#: update rates for the cost estimate of ``check`` (one core of the development machine):
-#: the fluid step alone (benchmarks/README.md, ~240 MLUPS at 1024^2), the coupled step at the
-#: campaign's packing (Phi = 0.8, d/dx = 8: ~40-50 MLUPS on a quiet core since the fused path, benchmarks/coupled.md; dilute boxes are
-#: faster, so this over-estimates them) and the DEM (benchmarks/dem.md, ~3e7 grain-steps/s)
-FLUID_MLUPS = 240.0
-COUPLED_MLUPS = 40.0
-PARTICLE_STEPS_PER_S = 3e7
-#: fixed cost of one coupled step (Python and kernel calls; measured ~6e-5 s for one disk on 32^2)
-COUPLED_STEP_S = 6e-5
-
-
 def steps_per_sample(cfg: Config, dt_si: float) -> tuple[int, int]:
     """(lattice or DEM steps per sample, number of samples)."""
     per = max(1, int(round(cfg.sample_every / dt_si)))
@@ -342,7 +334,7 @@ def _advance(b: Built, n: int) -> Built:
     return dataclasses.replace(b, state=integrate.advance(b.state, n))
 
 
-def run(cfg: Config, out_dir: str | Path, progress=print) -> dict:
+def run(cfg: Config, out_dir: str | Path, progress=to_stderr) -> dict:
     """Build, run ``duration`` with a sample every ``sample_every``, write the outputs."""
     out_dir = Path(out_dir)
     t_start = time.perf_counter()
@@ -424,9 +416,7 @@ def check(cfg: Config) -> str:
         lines.append(f"lattice: {cfg.nx} x {cfg.ny} nodes, dx = {cfg.dx:.4g} m, dt = "
                      f"{lat.units.dt_si:.4g} s, tau = {lat.tau:.4f}, Mach(u_max) = {lat.mach:.4f}")
         lines.append("margins: " + ", ".join(f"{k} = {v:.4g}" for k, v in lat.margins.items()))
-        rate = COUPLED_MLUPS if b.kind == "coupled" else FLUID_MLUPS
-        cost_s += cfg.nx * cfg.ny * steps / (rate * 1e6)
-        cost_s += COUPLED_STEP_S * steps if b.kind == "coupled" else 0.0
+        cost_s += cost.lattice_seconds(cfg.nx * cfg.ny, steps, coupled=b.kind == "coupled")
     if b.kind == "coupled":
         m = b.state.grains.mapping
         lines.append(f"grains on the lattice: gap {m.gap_lu:g} node(s), solid nodes "
@@ -443,9 +433,11 @@ def check(cfg: Config) -> str:
     elif b.kind == "grains":
         lines.append(f"DEM: dt = {b.dt_si:.4g} s (t_c = "
                      f"{integrate.contact_time(b.state.particles, b.state.law):.4g} s)")
-        cost_s += len(cfg.grains) * steps / PARTICLE_STEPS_PER_S
+        cost_s += cost.dem_seconds(len(cfg.grains), steps)
     lines.append(f"run: {steps} steps ({n_samples} samples x {per}), {steps * b.dt_si:.4g} s "
-                 f"simulated; estimated cost ~{cost_s:.3g} s on one core (fluid {FLUID_MLUPS:g}, "
-                 f"coupled {COUPLED_MLUPS:g} MLUPS, DEM {PARTICLE_STEPS_PER_S:.0e} grain-steps/s; "
-                 f"the coupled rate includes the DEM sub-steps)")
+                 f"simulated; estimated cost ~{cost_s:.3g} s on one core ({cost.rates_text()})")
     return "\n".join(lines)
+
+
+SCENE = Scene(name="box", load=partial(from_mapping, Config), check=check, run=run,
+              resumable=False)

@@ -4,27 +4,32 @@ sigma_s and translates at an imposed velocity (no fluid; no lattice is allocated
 Run: ``python -m simulator run scene.yaml --out DIR`` with ``scene: dry_shear`` and the keys of
 :class:`Config`. Writes DIR/timeseries.nc (one sample per ``sample_strain`` of shear),
 DIR/steady.nc (means, _std, _sem over the detected steady window; layout of
-``simulator.analysis.layout``) and DIR/run.json.
+``simulator.analysis.layout``) and DIR/run.json. The measurements are those of every shear scene
+(:mod:`simulator.diagnostics.granular`), the steady window and homogeneity test those of
+:mod:`simulator.diagnostics.steady`.
 """
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from simulator import io
+from simulator import io, rheology
+from simulator.config import described, from_mapping, to_mapping
 from simulator.dem import contacts as ct
 from simulator.dem import walls as wl
-from simulator.dem.integrate import DEFAULT_DT_FRACTION, DEMSystem, advance
+from simulator.dem.integrate import DEFAULT_DT_FRACTION, advance
 from simulator.dem.prepare import compact, shear_cell
-from simulator.diagnostics import fabric, packing, profile, steady, stress
-from simulator.scenes.config import described
+from simulator.diagnostics import granular, packing, steady
+from simulator.scenes.interface import Scene, to_stderr
 
-
+#: name -> (units, long_name) of the sampled quantities
+QUANTITIES = granular.QUANTITIES
 
 
 @dataclass(frozen=True)
@@ -80,71 +85,12 @@ def build(cfg: Config):
     law = ct.law_table(ct.PairLaw(kn, cfg.restitution, cfg.mu_s, cfg.zeta_t, cfg.kt_ratio),
                        bottom=wall_law, top=wall_law)
     cell = shear_cell(cfg.n_grains, cfg.length_x_d * cfg.d_mean, cfg.d_mean, cfg.rho_s, law,
-                      cfg.sigma_s, np.random.default_rng(cfg.seed), top=wl.ROUGH,
+                      cfg.sigma_s, np.random.default_rng(cfg.seed), top=wl.MODE_ROUGH,
                       dt_fraction=cfg.dt_fraction)
     # the compaction budget is a physical time: scale the step budget with the step size
     budget = int(2_000_000 * DEFAULT_DT_FRACTION / cfg.dt_fraction)
     s, steps = compact(cell, tol_inertial=cfg.compaction_tol, max_steps=budget)
     return cell, s, steps
-
-
-def sample(s: DEMSystem, d_mean: float, rho_s: float, layers: int,
-           contacts: ct.ContactSet | None = None) -> dict:
-    """All granular diagnostics of one snapshot (names of DATA.md where they exist).
-
-    ``contacts``: the snapshot's contact list, if the caller has it already."""
-    p = s.particles
-    y_b, y_t = packing.wall_surfaces(p, s.wall.y, rough_top=int(s.wall.params[3]) == wl.ROUGH)
-    cv = packing.control_volume(y_b, y_t, d_mean, s.length_x, layers)
-    c = ct.contact_list(p, s.neighbours, s.law, s.length_x) if contacts is None else contacts
-    yc, u = profile.velocity_profile(p, profile.slice_edges(cv, d_mean))
-    gdot, u0, r2 = profile.fit_shear_rate(yc, u)
-    sig = stress.contact_stress(c, p, cv)
-    sig_k = stress.kinetic_stress(p, cv, gdot, u0)
-    st, sn, mu = stress.shear_normal(sig)
-    stk, snk, _ = stress.shear_normal(sig_k)
-    an = fabric.contact_anisotropies(c, fabric.contacts_in_volume(c, p, cv))
-    z, zr, rattlers = fabric.coordination(c, p, cv)
-    return dict(phi=packing.packing_fraction(p, cv), mu=mu, sigma_t=st, sigma_n=sn,
-                sigma_t_kinetic=stk, sigma_n_kinetic=snk,
-                sigma_t_wall=-s.wall.state[wl.FX] / s.length_x,
-                sigma_n_wall=s.wall.state[wl.FY] / s.length_x,
-                q_over_p=stress.q_over_p(sig), gamma_dot=gdot, profile_r2=r2,
-                I=profile.inertial_number(gdot, d_mean, rho_s, sn),
-                a_c=an["a_c"], a_n=an["a_n"], a_t=an["a_t"], theta_c=an["theta_c"],
-                theta_n=an["theta_n"], theta_t=an["theta_t"],
-                mu_b5=0.5 * (an["a_c"] + an["a_n"] + an["a_t"]),
-                Z=z, Z_no_rattlers=zr, rattler_fraction=rattlers, gap=y_t - y_b,
-                cv_height=cv.y1 - cv.y0)
-
-
-#: name -> (units, long_name) of the sampled quantities
-QUANTITIES = {
-    "phi": ("1", "packing fraction in the control volume"),
-    "mu": ("1", "bulk friction coefficient sigma_t/sigma_n from the granular stress"),
-    "sigma_t": ("Pa", "granular shear stress (contacts)"),
-    "sigma_n": ("Pa", "granular normal stress (contacts)"),
-    "sigma_t_kinetic": ("Pa", "kinetic shear stress of the grain velocity fluctuations"),
-    "sigma_n_kinetic": ("Pa", "kinetic normal stress of the grain velocity fluctuations"),
-    "sigma_t_wall": ("Pa", "shear stress transmitted to the top wall"),
-    "sigma_n_wall": ("Pa", "normal stress of the grains on the top wall"),
-    "q_over_p": ("1", "stress deviator over mean pressure q/p of the contact stress"),
-    "gamma_dot": ("s-1", "shear rate from the grain velocity profile"),
-    "profile_r2": ("1", "R2 of the linear fit of the grain velocity profile"),
-    "I": ("1", "inertial number"),
-    "a_c": ("1", "fabric anisotropy"),
-    "a_n": ("1", "normal force anisotropy"),
-    "a_t": ("1", "tangential force anisotropy"),
-    "theta_c": ("rad", "fabric principal direction"),
-    "theta_n": ("rad", "normal force principal direction"),
-    "theta_t": ("rad", "tangential force principal direction"),
-    "mu_b5": ("1", "(a_c + a_n + a_t)/2, the right-hand side of eq. B5"),
-    "Z": ("1", "coordination number"),
-    "Z_no_rattlers": ("1", "coordination number without rattlers"),
-    "rattler_fraction": ("1", "fraction of rattlers among the grains of the control volume"),
-    "gap": ("m", "distance between the wall surfaces"),
-    "cv_height": ("m", "height of the control volume"),
-}
 
 
 def _case_attrs(cfg: Config, gamma_imposed: float) -> dict:
@@ -153,56 +99,50 @@ def _case_attrs(cfg: Config, gamma_imposed: float) -> dict:
                 d_mean=cfg.d_mean, scene="dry_shear")
 
 
+def steady_rule(cfg: Config) -> steady.SteadyRule:
+    """mu and Phi steady from any start on: a dry cell starts sheared at its imposed rate."""
+    return steady.SteadyRule(("mu", "phi"), skip_strain=0.0, min_span_strain=0.0,
+                             sample_strain=cfg.sample_strain)
+
+
 def steady_dataset(ts: dict[str, np.ndarray], cfg: Config, gamma_imposed: float,
                    costs: dict) -> tuple[xr.Dataset, dict]:
-    """Steady-state statistics of a time series (window by diagnostics.steady.steady_start)."""
-    i0 = steady.steady_start([ts["mu"], ts["phi"]])
-    is_steady = i0 is not None
-    i0 = len(ts["mu"]) // 2 if i0 is None else i0
-    out = {}
-    for name, (units, long_name) in QUANTITIES.items():
-        m, sd, se = steady.summarize(ts[name][i0:])
-        out[name] = (m, sd, se, units, long_name)
-    # I from the window means (a per-sample |gamma_dot| would be biased by noise at low I)
-    gd, sn = out["gamma_dot"], out["sigma_n"]
-    i_mean = gd[0] * cfg.d_mean * math.sqrt(cfg.rho_s / sn[0])
-    rel = math.hypot(gd[2] / gd[0], 0.5 * sn[2] / sn[0])
-    out["I"] = (i_mean, out["I"][1], abs(i_mean) * rel, *QUANTITIES["I"])
-    ds = xr.Dataset(attrs=_case_attrs(cfg, gamma_imposed))
-    for name, (m, sd, se, units, long_name) in out.items():
-        io.add_statistics(ds, name, m, sd, se, units, long_name)
-    b5 = out["mu_b5"][0] / out["q_over_p"][0] - 1
+    """Steady-state statistics of a time series (:func:`steady_rule`), the flags, eq. (B5)'s
+    relative error and the run's costs (name -> (value, units, long_name))."""
+    start, is_steady = steady_rule(cfg).averaging_start(ts)
+    stats = steady.window_statistics(ts, QUANTITIES, start)
+    # I from the window means: a per-sample |gamma_dot| is biased by noise at low I
+    (gd, _, gd_sem), (sn, _, sn_sem) = stats["gamma_dot"], stats["sigma_n"]
+    i_mean = float(rheology.inertial_number(gd, sn, cfg.d_mean, cfg.rho_s))
+    rel = math.hypot(gd_sem / gd, 0.5 * sn_sem / sn)
+    stats["I"] = (i_mean, stats["I"][1], abs(i_mean) * rel)
     extra = {
-        "steady": (1 if is_steady else 0, "1", "1 if a steady window was detected, else 0"),
-        "steady_start_strain": (ts["strain"][i0], "1", "strain at which the steady window starts"),
-        "homogeneous": (int(out["profile_r2"][0] > 0.9), "1",
-                        "1 if the mean profile R2 exceeds 0.9, else 0"),
-        "b5_relative_error": (b5, "1", "(a_c+a_n+a_t)/2 over q/p, minus 1 (eq. B5)"),
-        **{k: (v, u, ln) for k, (v, u, ln) in costs.items()},
+        **steady.window_flags(ts, start, is_steady),
+        "b5_relative_error": (stats["mu_b5"][0] / stats["q_over_p"][0] - 1, "1",
+                              "(a_c+a_n+a_t)/2 over q/p, minus 1 (eq. B5)"),
+        **costs,
     }
-    for name, (v, units, long_name) in extra.items():
-        ds[name] = io.variable((), v, units, long_name)
-    summary = {k: v[0] for k, v in out.items()} | {k: v[0] for k, v in extra.items()}
-    summary |= {k + "_sem": v[2] for k, v in out.items()}
-    return ds, summary
+    return io.statistics_dataset(stats, QUANTITIES, extra, _case_attrs(cfg, gamma_imposed))
 
 
-def run(cfg: Config, out_dir: str | Path, progress=print) -> dict:
-    """Compact, shear to ``strain``, sample, and write the outputs; returns a summary dict."""
+def run(cfg: Config, out_dir: str | Path, progress=to_stderr) -> dict:
+    """Compact, shear to ``strain``, sample, and write the outputs; returns the run record."""
     out_dir = Path(out_dir)
     t_start = time.perf_counter()
     cell, s, compaction_steps = build(cfg)
-    y_b, y_t = packing.wall_surfaces(s.particles, s.wall.y, rough_top=True)
-    packing.control_volume(y_b, y_t, cfg.d_mean, s.length_x, cfg.excluded_layers)  # refuse early
+    cv = granular.control_volume(s, cfg.d_mean, cfg.excluded_layers)  # refuse early
+    y_b, y_t = granular.wall_surfaces(s)
     gap = y_t - y_b
     if cfg.wall_velocity is not None:
         u_wall = cfg.wall_velocity
     else:
-        u_wall = cfg.inertial_number * gap * math.sqrt(cfg.sigma_s / cfg.rho_s) / cfg.d_mean
+        u_wall = gap * float(rheology.shear_rate_at_inertial_number(
+            cfg.inertial_number, cfg.sigma_s, cfg.d_mean, cfg.rho_s))
     s.wall.set_velocity_x(u_wall)
     gamma_imposed = u_wall / gap
     n_samples = max(int(round(cfg.strain / cfg.sample_strain)), 1)
     steps_per_sample = max(int(round(cfg.sample_strain / (gamma_imposed * s.dt_si))), 1)
+    n_slices = max(int(round((cv.y1 - cv.y0) / cfg.d_mean)), 3)
     progress(f"dry_shear {cfg.case}: {s.particles.n} grains, dt = {s.dt_si:.3e} s, "
              f"U = {u_wall:.4e} m/s, {n_samples} samples x {steps_per_sample} steps")
     rows = []
@@ -210,7 +150,9 @@ def run(cfg: Config, out_dir: str | Path, progress=print) -> dict:
     steps0 = s.steps
     for k in range(n_samples):
         s = advance(s, steps_per_sample)
-        row = sample(s, cfg.d_mean, cfg.rho_s, cfg.excluded_layers)
+        row = granular.sample(s, cfg.d_mean, cfg.rho_s, cfg.excluded_layers)
+        row["profile_u"] = granular.profile_on_slices(
+            s, granular.control_volume(s, cfg.d_mean, cfg.excluded_layers), n_slices)
         row["time"] = s.time
         row["strain"] = (k + 1) * steps_per_sample * s.dt_si * gamma_imposed
         rows.append(row)
@@ -229,18 +171,29 @@ def run(cfg: Config, out_dir: str | Path, progress=print) -> dict:
              "particle_steps_per_s": (n_free * shear_steps / shear_wall, "s-1",
                                       "free-grain steps per second of wall time while shearing")}
     steady_ds, summary = steady_dataset(ts, cfg, gamma_imposed, costs)
-    t_ds = xr.Dataset(coords={"time": io.variable(("time",), ts["time"], "s", "simulated time")},
-                      attrs=_case_attrs(cfg, gamma_imposed))
-    t_ds["strain"] = io.variable(("time",), ts["strain"], "1", "shear strain U t / H")
-    for name, (units, long_name) in QUANTITIES.items():
-        t_ds[name] = io.variable(("time",), ts[name], units, long_name)
-    h = io.case_hash(asdict(cfg))
+    t_ds = io.series_dataset(ts, QUANTITIES, _case_attrs(cfg, gamma_imposed), "shear strain U t / H")
+    io.add_profile(t_ds, ts["profile_u"], "mean x-velocity of the free grains per slice")
+    h = io.case_hash(to_mapping(cfg, only_changed=False))
     io.write_netcdf(t_ds, out_dir / "timeseries.nc", h)
     io.write_netcdf(steady_ds, out_dir / "steady.nc", h)
-    record = dict(config=asdict(cfg), case_hash=h, dt_si=s.dt_si, wall_velocity=u_wall,
-                  gap=gap, compaction_steps=compaction_steps, shear_steps=shear_steps,
-                  wall_time=wall_time, summary=summary)
+    record = dict(config=to_mapping(cfg, only_changed=False), case_hash=h, dt_si=s.dt_si,
+                  wall_velocity=u_wall, gap=gap, compaction_steps=compaction_steps,
+                  shear_steps=shear_steps, wall_time=wall_time, summary=summary)
     io.write_json(record, out_dir / "run.json")
     progress(f"  done in {wall_time:.1f} s: mu = {summary['mu']:.4f} +- {summary['mu_sem']:.4f},"
              f" phi = {summary['phi']:.4f} +- {summary['phi_sem']:.4f}, I = {summary['I']:.3e}")
     return record
+
+
+def check(cfg: Config) -> str:
+    """The DEM step and run length of a dry cell, without compacting or running."""
+    kn = cfg.stiffness_ratio * cfg.sigma_s
+    mass = cfg.rho_s * math.pi * cfg.d_mean**2 / 4  # mean grain, per unit depth
+    t_c = ct.contact_duration(kn, 0.5 * mass, cfg.restitution)
+    return (f"dry_shear {cfg.case}: {cfg.n_grains} grains, cell {cfg.length_x_d:g} d long, DEM "
+            f"step {cfg.dt_fraction:g} t_c = {cfg.dt_fraction * t_c:.4g} s (t_c = {t_c:.4g} s of "
+            f"two mean grains), {cfg.strain:g} strain after compaction; no lattice")
+
+
+SCENE = Scene(name="dry_shear", load=partial(from_mapping, Config), check=check, run=run,
+              resumable=False)

@@ -98,7 +98,8 @@ def steady_drag(d: int, tau: float = 1.0):
     periodic box under a body force, in steady state (lattice units; U the superficial
     velocity, c the solid fraction of the hydrodynamic disk)."""
     L = 4 * d
-    grains = MovingGrains.build([[L / 2, L / 2]], [d / 2], L, L)
+    grains = MovingGrains.build([[L / 2, L / 2]], [d / 2], L, L, gap_lu=1.0,
+                                galilean_invariant=False)
     rel = Relaxation.mrt(tau)
     nu = rel.nu_lu
     g = 1e-6 * (8 / d) ** 2  # U ~ 1e-3: Stokes regime (Re ~ 0.01), low Mach

@@ -30,8 +30,9 @@ import pandas as pd
 import xarray as xr
 from scipy.optimize import brentq
 
-from simulator.analysis.rheology import visco_inertial_number
 from simulator.diagnostics import steady
+from simulator.rheology import visco_inertial_number
+from simulator.scenes.shear_cell.settings import KINDS
 
 QUANTITIES = ("mu", "phi", "Im")
 ALPHA_V = 2.0
@@ -45,16 +46,20 @@ def variant_name(case: str, size: str, d_over_dx: float) -> str:
 def variants(spec: dict) -> dict[str, dict]:
     """Variant name -> {"case_file": mapping of a shear-cell case file, "case", "size",
     "d_over_dx"}, from the ``config/convergence.yaml`` spec: ``cases`` (name -> physical),
-    ``sizes`` (name -> numerics), ``d_over_dx`` (list), ``numerics`` (common numerics)."""
+    ``sizes`` (name -> settings blocks, e.g. ``{setup: {n_grains: 120}}``), ``d_over_dx``
+    (list) and ``settings`` (the blocks common to every run)."""
     out = {}
+    common = spec.get("settings", {})
     for case, physical in spec["cases"].items():
-        for size, size_numerics in spec["sizes"].items():
+        for size, size_settings in spec["sizes"].items():
             for d in spec["d_over_dx"]:
-                numerics = {**spec.get("numerics", {}), **size_numerics, "d_over_dx": float(d)}
+                blocks = {kind: {**common.get(kind, {}), **size_settings.get(kind, {})}
+                          for kind in KINDS}
+                blocks["resolution"]["d_over_dx"] = float(d)
                 out[variant_name(case, size, d)] = {
                     "case_file": {"scene": "shear_cell",
                                   "physical": {**physical, "group": f"convergence {case}"},
-                                  "numerics": numerics},
+                                  **{kind: b for kind, b in blocks.items() if b}},
                     "case": case, "size": size, "d_over_dx": float(d)}
     return out
 

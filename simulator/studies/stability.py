@@ -7,12 +7,13 @@ tau_max); water at 5.6 s-1 and sigma_s = 20 Pa (tau near 0.5: refused at d/dx = 
 thinner cell just above the d/dx its refusal names, tau = 0.505), and water at 1.2 s-1 where
 tau = 0.505 at d/dx = 8; light grains r = 0.5; sigma_s = 20 and 120 Pa; restitution 0.05 and
 0.99; the moderately viscous fluid at tau ~ 0.6 where the solid Mach bound binds; and three
-cases with a gap between touching grains of one node or less (the default gap_d was 0.125 d,
-one node at d/dx = 8, until d8db61a).
+cases with a gap between touching grains of one node or less (the paper's rule at the
+campaign's resolution).
 
 A case ends in one of three ways, each a row of the table:
 
-- ``ok``: it ran; the row has the run's records (:func:`simulator.scenes.shear_cell.monitor_record`);
+- ``ok``: it ran; the row has the run's records
+  (:func:`simulator.scenes.shear_cell.measure.monitor_record`);
 - ``refused``: :class:`simulator.units.StabilityError` before any step, the message names the
   bound it violates and the smallest fix;
 - ``failed``: a run-time guard stopped it: the fluid monitor (NaN, density, Mach;
@@ -21,7 +22,7 @@ A case ends in one of three ways, each a row of the table:
   records up to the last sample.
 
 Columns (:data:`COLUMNS`): mass drift (fluid mass at fixed node count, see
-:func:`~simulator.scenes.shear_cell.monitor_record`), maximum overlap / d, maximum fluid and
+:func:`~simulator.scenes.shear_cell.measure.monitor_record`), maximum overlap / d, maximum fluid and
 grain Mach number (sampled every ``sample_strain``), the lattice tau (constant in a run, so it
 is the minimum), the energy balance (:func:`energy_balance`), the time per strain, and
 ``finite``: 1 if every recorded value and every steady statistic is finite. Which guard catches
@@ -40,7 +41,12 @@ import numpy as np
 import xarray as xr
 
 from simulator import io, units
-from simulator.cases import Case, case_from_mapping, write_case_file
+from simulator.cases import write_case_file
+from simulator.coupling.step import GUARD_ERRORS, GrainInstabilityError
+from simulator.lbm.monitor import InstabilityError
+from simulator.scenes import shear_cell
+from simulator.scenes.shear_cell.measure import QUANTITIES
+from simulator.scenes.shear_cell.settings import KINDS, Case, case_from_mapping
 from simulator.threads import RULE_THREADS, use_threads
 
 #: The small cell every case starts from (what each case changes is in its own entry). The
@@ -50,9 +56,10 @@ from simulator.threads import RULE_THREADS, use_threads
 #: (max_strain = the planned length): the study is about the guards, not the steady state.
 BASE = {"physical": {"eta_f": 0.1, "gamma_dot": 1.0, "sigma_s": 50.0, "density_ratio": 2.5,
                      "group": "stability"},
-        "numerics": {"n_grains": 120, "length_x_d": 10.0, "d_over_dx": 8.0, "excluded_layers": 2,
-                     "ramp_strain": 0.2, "transient_strain": 0.3, "averaging_strain": 1.0,
-                     "sample_strain": 0.05, "max_strain": 1.5, "mach_max": units.MACH_MAX}}
+        "setup": {"n_grains": 120, "length_x_d": 10.0},
+        "resolution": {"d_over_dx": 8.0, "mach_max": units.MACH_MAX},
+        "run": {"excluded_layers": 2, "ramp_strain": 0.2, "transient_strain": 0.3,
+                "averaging_strain": 1.0, "sample_strain": 0.05, "max_strain": 1.5}}
 
 
 @dataclass(frozen=True)
@@ -62,21 +69,23 @@ class StabilityCase:
     name: str
     probes: str
     physical: dict = field(default_factory=dict)
-    numerics: dict = field(default_factory=dict)
+    settings: dict = field(default_factory=dict)  # kind -> changed keys (settings.KINDS)
 
     def case(self) -> Case:
-        return case_from_mapping({"physical": {**BASE["physical"], **self.physical},
-                                  "numerics": {**BASE["numerics"], **self.numerics}})
+        blocks = {kind: {**BASE.get(kind, {}), **self.settings.get(kind, {})} for kind in KINDS}
+        return case_from_mapping({"physical": {**BASE["physical"], **self.physical}, **blocks})
 
 
 WATER_FAST = {"eta_f": 1e-3, "gamma_dot": 5.6, "sigma_s": 20.0}
 CASES = (
     StabilityCase("kappa_1e3", "stiffness kappa = kn/sigma_s = 1e3 (the default)",
-                  numerics={"stiffness_ratio": 1e3}),
-    StabilityCase("kappa_1e4", "stiffness kappa = 1e4", numerics={"stiffness_ratio": 1e4}),
-    StabilityCase("kappa_1e5", "stiffness kappa = 1e5", numerics={"stiffness_ratio": 1e5}),
+                  settings={"material": {"stiffness_ratio": 1e3}}),
+    StabilityCase("kappa_1e4", "stiffness kappa = 1e4",
+                  settings={"material": {"stiffness_ratio": 1e4}}),
+    StabilityCase("kappa_1e5", "stiffness kappa = 1e5",
+                  settings={"material": {"stiffness_ratio": 1e5}}),
     StabilityCase("kappa_1e6", "stiffness kappa = 1e6 (DEM sub-steps ~ kappa^1/2)",
-                  numerics={"stiffness_ratio": 1e6}),
+                  settings={"material": {"stiffness_ratio": 1e6}}),
     StabilityCase("viscous_2500w", "eta_f = 2500 eta_w at 0.28 s-1: tau at tau_max",
                   physical={"eta_f": 2.5, "gamma_dot": 0.28}),
     StabilityCase("water_fast_coarse", "water at 5.6 s-1, sigma_s = 20 Pa, d/dx = 8: tau below "
@@ -84,7 +93,8 @@ CASES = (
     StabilityCase("water_fast_fine", "water at 5.6 s-1, sigma_s = 20 Pa, thinner cell (48 grains, "
                   "8 d) at d/dx = 29, just above the 28.3 its refusal names: tau close to tau_min",
                   physical=WATER_FAST,
-                  numerics={"d_over_dx": 29.0, "n_grains": 48, "length_x_d": 8.0}),
+                  settings={"resolution": {"d_over_dx": 29.0},
+                            "setup": {"n_grains": 48, "length_x_d": 8.0}}),
     StabilityCase("water_tau_min", "water at 1.2 s-1, sigma_s = 20 Pa, d/dx = 8: tau = 0.5054",
                   physical={**WATER_FAST, "gamma_dot": 1.2}),
     StabilityCase("tau_0.6", "eta_f = 10 eta_w at 1.1 s-1: tau ~ 0.6, the solid Mach bound "
@@ -95,16 +105,19 @@ CASES = (
     StabilityCase("sigma_120", "highest confining stress sigma_s = 120 Pa",
                   physical={"sigma_s": 120.0}),
     StabilityCase("e_0.05", "restitution near 0 (nearly critical damping)",
-                  numerics={"restitution": 0.05}),
-    StabilityCase("e_0.99", "restitution near 1 (nearly elastic)", numerics={"restitution": 0.99}),
+                  settings={"material": {"restitution": 0.05}}),
+    StabilityCase("e_0.99", "restitution near 1 (nearly elastic)",
+                  settings={"material": {"restitution": 0.99}}),
     StabilityCase("sigma_120_gap_1_node", "sigma_s = 120 Pa with a one-node gap (gap_d = 0.125 at "
                   "d/dx = 8)",
-                  physical={"sigma_s": 120.0}, numerics={"gap_d": 0.125}),
+                  physical={"sigma_s": 120.0}, settings={"resolution": {"gap_d": 0.125}}),
     StabilityCase("water_tau_min_gap_1_node", "water_tau_min with a one-node gap (gap_d = 1/8)",
-                  physical={**WATER_FAST, "gamma_dot": 1.2}, numerics={"gap_d": 1 / 8}),
+                  physical={**WATER_FAST, "gamma_dot": 1.2},
+                  settings={"resolution": {"gap_d": 1 / 8}}),
     StabilityCase("gap_0.75_node", "restitution 0.99 at d/dx = 6 with gap_d = 0.125: 0.75 node, "
                   "near the smallest gap the mapping allows",
-                  numerics={"restitution": 0.99, "d_over_dx": 6.0, "gap_d": 0.125}),
+                  settings={"material": {"restitution": 0.99},
+                            "resolution": {"d_over_dx": 6.0, "gap_d": 0.125}}),
 )
 BY_NAME = {c.name: c for c in CASES}
 
@@ -173,10 +186,6 @@ def _finite(values) -> int:
 
 def run_case(sc: StabilityCase, out_dir: str | Path) -> dict:
     """Run one case in ``out_dir`` (the shear cell's files, plus case.yaml) and return its row."""
-    from simulator.coupling.step import GUARD_ERRORS, GrainInstabilityError
-    from simulator.lbm.monitor import InstabilityError
-    from simulator.scenes import shear_cell
-
     guards = {InstabilityError: "fluid monitor", GrainInstabilityError: "grain-speed guard"}
 
     out_dir = Path(out_dir)
@@ -184,7 +193,7 @@ def run_case(sc: StabilityCase, out_dir: str | Path) -> dict:
     write_case_file(case, out_dir / "case.yaml")
     row = {name: math.nan for name, (u, _) in COLUMNS.items() if u}
     row.update(name=sc.name, probes=sc.probes, status="ok", caught_by="", message="",
-               d_over_dx=case.numerics.d_over_dx)
+               d_over_dx=case.resolution.d_over_dx)
     t0 = time.perf_counter()
     try:
         record = shear_cell.run(case, out_dir)
@@ -200,7 +209,7 @@ def run_case(sc: StabilityCase, out_dir: str | Path) -> dict:
         mon, summary = record["monitor"], record["summary"]
         row.update(mon, n_sub=record["n_sub"],
                    energy_balance=energy_balance(summary, case.physical.gamma_dot))
-        row["finite"] = _finite(list(mon.values()) + [summary[k] for k in shear_cell.QUANTITIES])
+        row["finite"] = _finite(list(mon.values()) + [summary[k] for k in QUANTITIES])
     row["wall_time"] = time.perf_counter() - t0
     row["exceeded"] = exceeded(row)  # NaN (refused) compares False: nothing exceeded
     return {k: row[k] for k in ("name", "probes", *COLUMNS)}

@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from simulator.analysis import layout, rheology
+from simulator import rheology
+from simulator.analysis import layout
 
 TRUE = {"alpha_v": 2.0, "mu_c": 0.280, "delta_mu": 0.783, "b": 0.246, "phi_c": 0.8123, "a": 0.750}
 ETA_W = 1.0e-3  # Pa s, water
@@ -97,14 +98,14 @@ def write_steady(path: Path, case: str, values: dict, attrs: dict, drop_units=()
 
 
 def write_campaign(root: Path, seed=0, noise_mu=0.004, noise_phi=0.0008, params=None,
-                   numerics=None, **kw):
-    """All synthetic cases under root/cases/<case>/steady.nc; returns the paths. ``numerics``
-    (key -> value) become ``numerics_<key>`` attributes, as the shear cell writes them."""
+                   settings=None, **kw):
+    """All synthetic cases under root/cases/<case>/steady.nc; returns the paths. ``settings``
+    (``<kind>_<key>`` -> value) become attributes, as the shear cell writes them."""
     rng = np.random.default_rng(seed)
     paths = []
     for i, (group, eta_f, gd, sig, r) in enumerate(params or case_parameters()):
         values, attrs = make_case(group, eta_f, gd, sig, r, rng, noise_mu, noise_phi, **kw)
-        attrs.update({f"numerics_{k}": v for k, v in (numerics or {}).items()})
+        attrs.update(settings or {})
         case = f"c{i:03d}"
         paths.append(write_steady(root / "cases" / case / "steady.nc", case, values, attrs))
     return paths

@@ -127,16 +127,16 @@ def test_only_failures_gives_an_empty_campaign(tmp_path):
     campaign.write_campaign(ds, tmp_path / "campaign.nc")
 
 
-def test_shared_numerics_become_attributes_and_differing_ones_are_named(tmp_path):
+def test_shared_settings_become_attributes_and_differing_ones_are_named(tmp_path):
     rng = np.random.default_rng(0)
     paths = []
     for name, gap in (("c0", 0.25), ("c1", 0.125)):
         values, attrs = syn.make_case("g", 1e-3, 1.0, 50.0, 2.5, rng, 0.004, 0.0008)
-        attrs.update(numerics_d_over_dx=8.0, numerics_gap_d=gap, numerics_drive="rough_top")
+        attrs.update(resolution_d_over_dx=8.0, resolution_gap_d=gap, setup_drive="rough_top")
         paths.append(syn.write_steady(tmp_path / name / "steady.nc", name, values, attrs))
     ds = campaign.aggregate(paths)
     campaign.write_campaign(ds, tmp_path / "campaign.nc")
     back = campaign.open_campaign(tmp_path / "campaign.nc")
-    assert back.attrs["numerics_d_over_dx"] == 8.0 and back.attrs["numerics_drive"] == "rough_top"
-    assert "numerics_gap_d" not in back.attrs
-    assert back.attrs["numerics_differing"] == "numerics_gap_d"
+    assert back.attrs["resolution_d_over_dx"] == 8.0 and back.attrs["setup_drive"] == "rough_top"
+    assert "resolution_gap_d" not in back.attrs
+    assert back.attrs["settings_differing"] == "resolution_gap_d"

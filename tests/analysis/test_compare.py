@@ -1,4 +1,4 @@
-"""αv of campaigns with different numerics, on their own and on their common fitted cases."""
+"""αv of campaigns with different settings, on their own and on their common fitted cases."""
 import json
 
 import numpy as np
@@ -11,7 +11,7 @@ from simulator.analysis.compare import compare_campaigns
 
 
 def _campaign(root, alpha_v, gap_d, not_homogeneous=()):
-    paths = syn.write_campaign(root, seed=3, alpha_v=alpha_v, numerics={"gap_d": gap_d, "d_over_dx": 8.0})
+    paths = syn.write_campaign(root, seed=3, alpha_v=alpha_v, settings={"resolution_gap_d": gap_d, "resolution_d_over_dx": 8.0})
     ds = campaign.aggregate(paths)
     ds["homogeneous"].loc[{"case": list(not_homogeneous)}] = 0.0
     campaign.write_campaign(ds, root / "campaign.nc")
@@ -29,9 +29,9 @@ def two(tmp_path_factory):
 def test_each_campaigns_alpha_v_is_recovered_on_its_own_and_the_common_cases(two):
     n = len(syn.case_parameters())
     assert two["n_common"] == n - 2
-    assert two["numerics_differing"] == ["gap_d"]
+    assert two["settings_differing"] == ["resolution_gap_d"]
     for row, alpha_v, gap, fitted in zip(two["campaigns"], (0.5, 2.0), (0.25, 0.125), (n, n - 2)):
-        assert row["numerics"] == {"gap_d": gap} and row["n_fitted"] == fitted
+        assert row["settings"] == {"resolution_gap_d": gap} and row["n_fitted"] == fitted
         for sel in ("own", "common"):
             got = row[sel]
             # 15 %: what test_fits allows the same synthetic campaign (seed 3) for alpha_v alone
@@ -48,7 +48,7 @@ def test_the_command_prints_json_and_refuses_one_folder(tmp_path, capsys):
     b = _campaign(tmp_path / "b", 1.0, 0.25)
     assert cli.main(["compare", str(a), str(b)]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["numerics_differing"] == [] and len(out["campaigns"]) == 2
+    assert out["settings_differing"] == [] and len(out["campaigns"]) == 2
     assert cli.main(["compare", str(a)]) == 2
     assert "at least two" in capsys.readouterr().err
     assert cli.main(["compare", str(a), str(tmp_path / "nowhere")]) == 2

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import _synthetic_cases as syn
-from simulator.analysis import campaign, figures, fits, lsq, rheology
+from simulator import rheology
+from simulator.analysis import campaign, figures, fits, fitting, lsq, paper
 from simulator.analysis.lsq import FitError
 
 # Absolute bounds: σ/√n with n ≈ 60 cases gives ~5e-4 in μ and ~1e-4 in Φ per "average"
@@ -119,7 +120,7 @@ def test_fits_file_layout(tmp_path, synthetic_fits):
         for x in ("Im", "I", "Iv"):
             assert f"collapse_rms_{x}_{q}" in back
     assert back.attrs["Conventions"] == "CF-1.10"
-    rows = {r["name"]: r for r in fits.compare_with_paper(back)}
+    rows = {r["name"]: r for r in paper.compare_with_paper(back)}
     assert rows["mu_c"]["within_tolerance"] and rows["alpha_v"]["within_tolerance"]
 
 
@@ -130,12 +131,12 @@ def test_a_constant_whose_error_is_wider_than_its_tolerance_is_not_determined(sy
     half_width = 0.30 * 0.246
     for err, determined in ((2.0 * half_width, False), (0.5 * half_width, True)):
         f["b_err"] = err
-        rows = {r["name"]: r for r in fits.compare_with_paper(f)}
+        rows = {r["name"]: r for r in paper.compare_with_paper(f)}
         assert rows["b"]["determined"] is determined
         assert rows["b"]["tolerance_half_width"] == pytest.approx(half_width)
     # the interval [1, 4] of alpha_v has a half-width of 1.5
     f["alpha_v_err"] = 1.6
-    assert not {r["name"]: r for r in fits.compare_with_paper(f)}["alpha_v"]["determined"]
+    assert not {r["name"]: r for r in paper.compare_with_paper(f)}["alpha_v"]["determined"]
 
 
 def test_the_bootstrap_percentiles_bracket_the_fit_on_a_normal_sample(synthetic_fits):
@@ -154,7 +155,7 @@ def _with_bootstrap_of_b(f, sample):
     """f with b's bootstrap replaced by ``sample``, as fit_campaign records it."""
     f = f.copy()
     f["b_err_boot"] = f["b_err"] = float(np.std(sample, ddof=1))
-    f["b_boot_lower"], f["b_boot_upper"] = np.percentile(sample, fits.BOOT_PERCENTILES)
+    f["b_boot_lower"], f["b_boot_upper"] = np.percentile(sample, fitting.BOOT_PERCENTILES)
     return f
 
 
@@ -167,7 +168,7 @@ def test_a_skewed_bootstrap_that_lies_wholly_outside_the_band_misses(tmp_path, s
     skewed = 0.36 + rng.lognormal(np.log(0.1), 1.5, 2000)
     f = _with_bootstrap_of_b(synthetic_fits, skewed)
     f["b"] = 0.44
-    row = {r["name"]: r for r in fits.compare_with_paper(f)}["b"]
+    row = {r["name"]: r for r in paper.compare_with_paper(f)}["b"]
     assert not row["determined"] and row["boot_excludes"]
     assert row["boot_lower"] > row["band_upper"] == pytest.approx(0.246 * 1.3)
     verdict = {r["name"]: r for r in csv.DictReader(
@@ -176,7 +177,7 @@ def test_a_skewed_bootstrap_that_lies_wholly_outside_the_band_misses(tmp_path, s
     # The same std about the paper's value, symmetric: the 68 % overlaps the band; not determined
     symmetric = 0.246 + float(np.std(skewed, ddof=1)) * rng.standard_normal(2000)
     f = _with_bootstrap_of_b(synthetic_fits, symmetric)
-    row = {r["name"]: r for r in fits.compare_with_paper(f)}["b"]
+    row = {r["name"]: r for r in paper.compare_with_paper(f)}["b"]
     assert not row["determined"] and not row["boot_excludes"]
     verdict = {r["name"]: r for r in csv.DictReader(
         figures.constants_table(f, tmp_path / "c.csv").open())}["b"]["verdict"]
@@ -233,7 +234,7 @@ def test_a_failed_secondary_fit_is_recorded_not_silent(synthetic_campaign, monke
     assert "cn_a: eq6: forced failure" in f.attrs["fit_failures"]
     # eq. (7) needs eq. (6)'s a and Φc: its failure says so.
     assert "eq6" in f["ct_mu_c"].attrs["failure_reason"]
-    rows = {r["name"]: r for r in fits.compare_with_paper(f)}
+    rows = {r["name"]: r for r in paper.compare_with_paper(f)}
     assert not rows["cn_a"]["within_tolerance"] and rows["cn_a"]["failure_reason"]
     assert np.isfinite(float(f["mu_c"]))  # the core fits are unaffected
 

@@ -25,6 +25,7 @@ def box(pos_lu, radius_lu, ratio, *, ny, nx, tau=0.8, vel_lu=None, y="periodic",
     law = ct.law_table(ct.PairLaw(kn_si=kn_si, restitution=0.5, mu_s=0.0))
     fluid = Fluid(Relaxation.mrt(tau), boundaries=make_boundaries(y))
     grain_force = None if force_lu is None else units.force_si(np.asarray(force_lu, float))
+    options = {"gap_lu": 1.0, **options}  # one node unless a test asks for another gap
     return cs.build(fluid, FluidState.uniform(ny, nx), units, p, law,
                     grain_force_si=grain_force, **options)
 

@@ -16,7 +16,7 @@ def uniform_state(ny, nx, ux=0.0, uy=0.0):
 
 def test_disk_at_rest_in_fluid_at_rest_feels_no_force_and_fluid_stays_at_rest():
     ny, nx = 30, 34
-    grains = MovingGrains.build([[13.3, 15.8]], [6.5], ny, nx)
+    grains = MovingGrains.build([[13.3, 15.8]], [6.5], ny, nx, galilean_invariant=True, gap_lu=1.0)
     fluid = Fluid(Relaxation.mrt(0.8), boundaries=make_boundaries() + (grains,))
     state = uniform_state(ny, nx)
     for _ in range(50):
@@ -37,7 +37,8 @@ def test_disk_moving_with_a_uniform_flow_feels_no_force(u):
     grain crosses nodes (covering/uncovering), which this test does not exercise."""
     ny, nx = 32, 32
     tau = 0.9
-    grains = MovingGrains.build([[15.6, 16.2]], [7.0], ny, nx, vel_lu=[u])
+    grains = MovingGrains.build([[15.6, 16.2]], [7.0], ny, nx, vel_lu=[u],
+                                galilean_invariant=True, gap_lu=1.0)
     fluid = Fluid(Relaxation.mrt(tau), boundaries=make_boundaries() + (grains,))
     state = uniform_state(ny, nx, *u)
     nu = Relaxation.mrt(tau).nu_lu
@@ -58,7 +59,7 @@ def test_disk_held_at_rest_in_a_uniform_flow_feels_a_force_along_the_flow():
     """The same set-up with the wrong grain velocity: the test above would see it."""
     ny, nx = 32, 32
     u = (0.04, -0.03)
-    grains = MovingGrains.build([[15.6, 16.2]], [7.0], ny, nx)
+    grains = MovingGrains.build([[15.6, 16.2]], [7.0], ny, nx, galilean_invariant=True, gap_lu=1.0)
     fluid = Fluid(Relaxation.mrt(0.9), boundaries=make_boundaries() + (grains,))
     state = uniform_state(ny, nx, *u)
     for _ in range(20):
@@ -73,7 +74,8 @@ def test_disk_held_at_rest_in_a_uniform_flow_feels_a_force_along_the_flow():
 def test_spinning_disk_feels_a_resisting_torque_and_no_net_force():
     ny, nx = 40, 40
     omega = 0.005
-    grains = MovingGrains.build([[20.0, 20.0]], [8.0], ny, nx, omega_lu=[omega])
+    grains = MovingGrains.build([[20.0, 20.0]], [8.0], ny, nx, omega_lu=[omega],
+                                galilean_invariant=True, gap_lu=1.0)
     fluid = Fluid(Relaxation.mrt(1.0), boundaries=make_boundaries() + (grains,))
     state = uniform_state(ny, nx)
     for _ in range(200):
@@ -90,7 +92,8 @@ def test_grain_across_the_periodic_edge_sees_the_same_force_as_inside():
     ny, nx = 28, 30
     drag = []
     for x0 in (15.3, 0.3):
-        grains = MovingGrains.build([[x0, 14.1]], [6.0], ny, nx, vel_lu=[(0.02, 0.01)])
+        grains = MovingGrains.build([[x0, 14.1]], [6.0], ny, nx, vel_lu=[(0.02, 0.01)],
+                                    galilean_invariant=True, gap_lu=1.0)
         fluid = Fluid(Relaxation.mrt(0.8), boundaries=make_boundaries() + (grains,))
         state = uniform_state(ny, nx)
         for _ in range(60):
@@ -102,9 +105,9 @@ def test_grain_across_the_periodic_edge_sees_the_same_force_as_inside():
 
 
 def test_with_grains_puts_the_grains_last_and_replaces_old_ones():
-    grains = MovingGrains.build([[10.0, 10.0]], [5.0], 20, 20)
+    grains = MovingGrains.build([[10.0, 10.0]], [5.0], 20, 20, galilean_invariant=True, gap_lu=1.0)
     fluid = with_grains(Fluid(Relaxation.mrt(0.8)), grains)
     assert fluid.boundaries[-1] is grains and fluid.boundaries[:-1] == make_boundaries()
-    other = MovingGrains.build([[11.0, 10.0]], [5.0], 20, 20)
+    other = MovingGrains.build([[11.0, 10.0]], [5.0], 20, 20, galilean_invariant=True, gap_lu=1.0)
     again = with_grains(fluid, other)
     assert again.boundaries[-1] is other and len(again.boundaries) == len(fluid.boundaries)

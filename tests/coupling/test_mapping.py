@@ -30,7 +30,7 @@ def test_disk_solid_nodes_are_those_inside_the_hydrodynamic_radius(center):
 
 def test_links_join_fluid_nodes_to_the_disk_and_none_is_missed():
     ny, nx = 30, 32
-    m = map_grains([[15.2, 14.6]], [7.0], ny, nx)
+    m = map_grains([[15.2, 14.6]], [7.0], ny, nx, gap_lu=1.0)
     solid = ~m.fluid_mask()
     links = set(zip(m.link_y.tolist(), m.link_x.tolist(), m.link_dir.tolist()))
     assert len(links) == m.link_y.size  # each link once
@@ -50,8 +50,8 @@ def test_periodic_wrap_in_x():
     ny, nx = 24, 20
     r = 6.0
     # A disk centred on the periodic edge: half of it on each side.
-    m = map_grains([[0.3, 12.0]], [r], ny, nx)
-    shifted = map_grains([[10.3, 12.0]], [r], ny, nx)
+    m = map_grains([[0.3, 12.0]], [r], ny, nx, gap_lu=1.0)
+    shifted = map_grains([[10.3, 12.0]], [r], ny, nx, gap_lu=1.0)
     # Same shape, moved by nx/2 columns.
     np.testing.assert_array_equal(np.roll(shifted.fluid_mask(), -10, axis=1), m.fluid_mask())
     solid_cols = np.flatnonzero((~m.fluid_mask()).any(axis=0)) + 1
@@ -98,10 +98,10 @@ def test_radius_not_larger_than_gap_is_refused():
 
 
 def test_remap_clears_old_nodes_and_matches_a_fresh_mapping():
-    old = map_grains([[10.0, 10.0], [25.3, 14.2]], [5.0, 4.0], 30, 36)
+    old = map_grains([[10.0, 10.0], [25.3, 14.2]], [5.0, 4.0], 30, 36, gap_lu=1.0)
     old_solid = (old.solid_y.copy(), old.solid_x.copy())
     new = remap(old, [[11.4, 10.2], [25.3, 15.9]])
-    fresh = map_grains([[11.4, 10.2], [25.3, 15.9]], [5.0, 4.0], 30, 36)
+    fresh = map_grains([[11.4, 10.2], [25.3, 15.9]], [5.0, 4.0], 30, 36, gap_lu=1.0)
     np.testing.assert_array_equal(new.owner, fresh.owner)
     np.testing.assert_array_equal(new.link_start, fresh.link_start)
     assert set(zip(new.link_y, new.link_x, new.link_dir)) == set(
@@ -123,7 +123,7 @@ def test_partial_remaps_give_the_mapping_of_a_fresh_build():
     # 12 disks on a grid, 2.2 node gaps between contact circles (r = 4, spacing 10.2 ... 10.8)
     pos = np.array([[5.2 + 10.6 * i, 6.0 + 10.4 * j] for i in range(6) for j in range(2)])
     radius = np.full(len(pos), 4.0)
-    m = map_grains(pos, radius, ny, nx)
+    m = map_grains(pos, radius, ny, nx, gap_lu=1.0)
     kept = 0
     for _ in range(300):
         pos = pos + 0.01 * rng.standard_normal(pos.shape)
@@ -131,7 +131,7 @@ def test_partial_remaps_give_the_mapping_of_a_fresh_build():
         m = remap(m, pos)
         kept += int((m.moved == 0).sum())
     assert kept > 0.5 * 300 * len(pos)  # most grains were kept most of the time
-    fresh = map_grains(pos, radius, ny, nx)
+    fresh = map_grains(pos, radius, ny, nx, gap_lu=1.0)
     np.testing.assert_array_equal(m.owner, fresh.owner)
     for g in range(len(pos)):
         def nodes(mp):
@@ -153,7 +153,7 @@ def test_counted_links_and_owner_halo_follow_partial_remaps():
     ny, nx = 40, 44
     pos = np.array([[1.0, 8.0], [12.0, 20.0], [25.0, 9.0], [40.0, 30.0]])
     radius = np.array([5.0, 6.0, 4.5, 5.5])
-    m = map_grains(pos, radius, ny, nx, links=False)
+    m = map_grains(pos, radius, ny, nx, gap_lu=1.0, links=False)
     assert not m.links and m.link_y.size == 0
     for _ in range(200):
         pos = pos + [0.05, 0.0] + 0.01 * rng.standard_normal(pos.shape)
@@ -162,6 +162,6 @@ def test_counted_links_and_owner_halo_follow_partial_remaps():
         o = m.owner
         np.testing.assert_array_equal(o[1:-1, 0], o[1:-1, nx])
         np.testing.assert_array_equal(o[1:-1, nx + 1], o[1:-1, 1])
-    fresh = map_grains(pos, radius, ny, nx)
+    fresh = map_grains(pos, radius, ny, nx, gap_lu=1.0)
     np.testing.assert_array_equal(m.owner, fresh.owner)
     np.testing.assert_array_equal(m.link_start, fresh.link_start)

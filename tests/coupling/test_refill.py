@@ -36,7 +36,8 @@ def mean_fluid_density(grains, state):
 def test_uncovered_nodes_get_the_equilibrium_of_their_neighbours_density_and_solid_velocity():
     ny, nx = 30, 30
     u = np.array([[0.03, 0.01]])
-    grains = MovingGrains.build([[12.2, 14.7]], [6.0], ny, nx, vel_lu=u)
+    grains = MovingGrains.build([[12.2, 14.7]], [6.0], ny, nx, vel_lu=u,
+                                galilean_invariant=True, gap_lu=1.0)
     rng = np.random.default_rng(1)
     rho = 1 + 0.01 * rng.standard_normal((ny, nx))
     state = FluidState.at_equilibrium(rho, np.zeros((ny, nx)), np.zeros((ny, nx)))
@@ -68,7 +69,8 @@ def test_disk_crossing_nodes_with_a_uniform_flow_feels_no_force_and_keeps_it_uni
     ny, nx = 32, 32
     u = np.array([[0.03, 0.015]])
     tau = 0.8
-    grains = MovingGrains.build([[10.3, 12.6]], [6.0], ny, nx, vel_lu=u)
+    grains = MovingGrains.build([[10.3, 12.6]], [6.0], ny, nx, vel_lu=u,
+                                galilean_invariant=True, gap_lu=1.0)
     fluid = Fluid(Relaxation.mrt(tau), boundaries=make_boundaries() + (grains,))
     state = FluidState.at_equilibrium(np.ones((ny, nx)), np.full((ny, nx), u[0, 0]),
                                       np.full((ny, nx), u[0, 1]))
@@ -88,7 +90,8 @@ def test_disk_crossing_nodes_with_a_uniform_flow_feels_no_force_and_keeps_it_uni
 def channel(u=0.03, tau=0.8):
     ny, nx = 24, 48
     vel = np.array([[u, 0.0]])
-    grains = MovingGrains.build([[10.2, 12.3]], [6.0], ny, nx, vel_lu=vel)
+    grains = MovingGrains.build([[10.2, 12.3]], [6.0], ny, nx, vel_lu=vel,
+                                galilean_invariant=True, gap_lu=1.0)
     fluid = Fluid(Relaxation.mrt(tau), boundaries=make_boundaries("walls") + (grains,))
     state = FluidState.at_equilibrium(np.ones((ny, nx)), np.zeros((ny, nx)), np.zeros((ny, nx)))
     return grains, fluid, state, vel
@@ -128,7 +131,8 @@ def test_free_disk_and_fluid_conserve_momentum_with_classical_exchange_and_impul
     r = 6.0
     vel = np.array([[0.02, 0.01]])
     mass = 3.0 * np.pi * r**2
-    grains = MovingGrains.build([[10.3, 15.6]], [r], ny, nx, vel_lu=vel, galilean_invariant=False)
+    grains = MovingGrains.build([[10.3, 15.6]], [r], ny, nx, vel_lu=vel,
+                                galilean_invariant=False, gap_lu=1.0)
     base = make_boundaries()
     fluid = Fluid(Relaxation.mrt(0.8), boundaries=base + (grains,))
     state = FluidState.at_equilibrium(np.ones((ny, nx)), np.zeros((ny, nx)), np.zeros((ny, nx)))

@@ -1,23 +1,23 @@
 """A dense packing in fluid at rest, agitated once and then left alone, must calm down.
 
-Found 2026-12-13 (session 5): in the ``bench coupled`` scene (60 x 150, Phi = 0.8, d/dx = 8, a
+In the ``bench coupled`` scene (60 x 150, Phi = 0.8, d/dx = 8, a
 one-node gap, tau = 0.52, r = 2.6) the grains' rms speed falls to ~0.0027 c_s by step 1000 and
 then grows again, about x2 every 500 steps, with the fluid's density fluctuations (p99 of
 |rho - 1|: 0.02 -> 0.10 by step 3000): energy out of nothing, hence a numerical instability of
 the coupled scheme at low tau. The MRT rates s_e = s_eps = s_nu (1.92 here; the default of
 :meth:`Relaxation.mrt`) leave the acoustic (bulk) modes almost undamped.
 
-Measured 2026-12-13 (session 7) with the same scene at tau = 0.505, 0.51 and 0.52 (the
+Measured with the same scene at tau = 0.505, 0.51 and 0.52 (the
 viscosity scaled): s_e = s_eps = s_nu, 1.9 and 1.8 grow or are stopped by the density monitor
 at every tau; 1.7 calms down at 0.52 only; 1.5 calms down at all three (rms Mach 0.0022 ->
-0.0016, 0.0015 -> 0.0007, 0.0011 -> 0.0006). The shear cell therefore uses 1.5 since version
-0.5.0 (``Numerics.bulk_rate``): with it all 77 cases of the default campaign run (two stopped
+0.0016, 0.0015 -> 0.0007, 0.0011 -> 0.0006). The shear cell therefore uses 1.5
+(``resolution.bulk_rate``): with it all 77 cases of the default campaign run (two stopped
 by the density guard at tau = 0.507 with s_nu), and the steady results do not move beyond
 the run-to-run scatter (README). The cost: a free one-node shear layer at tau = 0.505 blows
 up with 1.5 (tests/lbm/test_stability_window.py), so :meth:`Relaxation.mrt` keeps s_nu, and
 the strict xfail below records that the defect is still there with it.
 
-The suspect (measured 2026-12-14): the magic parameter Lambda = 3/16 sets the energy-flux rate
+The suspect: the magic parameter Lambda = 3/16 sets the energy-flux rate
 s_q = 1 / (1/2 + Lambda / (tau - 1/2)), which tends to 0 as tau -> 1/2 (0.026 at tau = 0.505,
 0.10 at 0.52), so those moments are hardly relaxed. With s_e = s_eps = s_nu and Lambda = 0.001
 (s_q = 1.43 at 0.505, 1.82 at 0.52) the packing calms down at all three tau, and the
@@ -33,7 +33,7 @@ import pytest
 
 from simulator import units
 from simulator.bench import coupled as bench
-from simulator.cases import Numerics
+from simulator.scenes.shear_cell.settings import Resolution
 from simulator.coupling import step as coupled
 from simulator.lbm.collision import Relaxation
 from simulator.lbm.solver import Fluid
@@ -64,7 +64,7 @@ def calm_down(relaxation=None, nu_si=bench.NU):
 
 @pytest.mark.parametrize("tau", [units.TAU_MIN, 0.51, 0.52])
 def test_with_the_shear_cells_bulk_rate_the_undriven_packing_calms_down(tau):
-    rate = Numerics().bulk_rate
+    rate = Resolution().bulk_rate
     early, late = calm_down(lambda t: Relaxation.mrt(t, s_e=rate, s_eps=rate), nu_for_tau(tau))
     assert late < early  # measured 0.0022 -> 0.0016, 0.0015 -> 0.0007, 0.0011 -> 0.0006
 

@@ -25,10 +25,10 @@ def two_grains(restitution=0.5, mu_s=0.4, v0=0.01, radii=(D / 2, D / 2), length_
 
 
 def walled_box(n_cols=8, n_rows=6, restitution=0.5, mu_s=0.4, seed=0, v_scale=0.05,
-               top_mode=wl.FIXED, **law_kw):
+               top_mode=wl.MODE_FIXED, **law_kw):
     """Free grains on a jittered lattice between a glued bottom and a glued top layer.
 
-    top_mode = walls.PLANE replaces the glued top layer by a flat frictional wall just above
+    top_mode = walls.MODE_FLAT replaces the glued top layer by a flat frictional wall just above
     the grains, confining at 100 Pa and sliding at 0.05 m/s (the flat-wall contact path)."""
     rng = np.random.default_rng(seed)
     L = n_cols * 1.3 * D
@@ -42,13 +42,13 @@ def walled_box(n_cols=8, n_rows=6, restitution=0.5, mu_s=0.4, seed=0, v_scale=0.
     kind = np.array([BOTTOM] * n_cols + [FREE] * len(free) + [TOP] * n_cols)
     radius = np.where(kind == FREE, rng.uniform(0.375, 0.5, len(kind)) * D, 0.5 * D)
     vel = np.where((kind == FREE)[:, None], rng.normal(0, v_scale, (len(kind), 2)), 0.0)
-    if top_mode == wl.PLANE:
+    if top_mode == wl.MODE_FLAT:
         keep = kind != TOP
         pos, kind, radius, vel = pos[keep], kind[keep], radius[keep], vel[keep]
     p = make_particles(pos, radius, RHO, kind=kind, vel=vel)
     law = ct.law_table(ct.PairLaw(KN, restitution, mu_s, **law_kw))
-    if top_mode == wl.PLANE:
-        wall = wl.make_top_wall(wl.PLANE, y_top - 0.6 * D, mass_si=RHO * L * D,
+    if top_mode == wl.MODE_FLAT:
+        wall = wl.make_top_wall(wl.MODE_FLAT, y_top - 0.6 * D, mass_si=RHO * L * D,
                                 sigma_s_si=100.0, vx_si=0.05)
     else:
         wall = wl.make_top_wall(top_mode, y_top)

@@ -115,4 +115,4 @@ def test_bad_radius_refused():
 def test_law_table_per_pair_of_types():
     table = ct.law_table(ct.PairLaw(KN, 0.5, 0.4), plane=ct.PairLaw(KN, 0.5, 0.0))
     assert table[0, 0, ct.MU_S] == 0.4
-    assert table[0, ct.PLANE, ct.MU_S] == table[ct.PLANE, 0, ct.MU_S] == 0.0
+    assert table[0, ct.TYPE_FLAT_WALL, ct.MU_S] == table[ct.TYPE_FLAT_WALL, 0, ct.MU_S] == 0.0

@@ -48,7 +48,7 @@ def pressed_disk(partner, fn=FN, ft=0.0, v0=0.0, mu_s=0.4, restitution=0.5, zeta
         p = make_particles(pos, np.array([D / 2]), RHO, vel=np.array([[v0, 0.0]]))
         i, load = 0, (ft, fn)
         # a wall of (practically) infinite mass: it does not move under the contact force
-        wall = wl.make_top_wall(wl.PLANE, 5 * D + D / 2 - h0, mass_si=1e30)
+        wall = wl.make_top_wall(wl.MODE_FLAT, 5 * D + D / 2 - h0, mass_si=1e30)
     p.ext_force[i] = load
     if no_rolling:
         p.omega[i] = (2 if partner == "grain" else -2) * v0 / (D / 2)
@@ -60,7 +60,7 @@ def pressed_disk(partner, fn=FN, ft=0.0, v0=0.0, mu_s=0.4, restitution=0.5, zeta
 
 def spring(s, i):
     """(elongation, tangential force, normal force) of the disk's one contact."""
-    if s.wall.mode == wl.PLANE:
+    if s.wall.mode == wl.MODE_FLAT:
         xi = s.wall.xi[i]
         h = s.particles.radius[i] - (s.wall.y - s.particles.pos[i, 1])
     else:
@@ -74,7 +74,7 @@ def mechanical_energy(s, i, fn):
     """Kinetic + normal and tangential spring energy + potential of the constant load."""
     p = s.particles
     xi, _, _ = spring(s, i)
-    if s.wall.mode == wl.PLANE:
+    if s.wall.mode == wl.MODE_FLAT:
         h = p.radius[i] - (s.wall.y - p.pos[i, 1])
         u_load = -fn * p.pos[i, 1]
     else:
@@ -208,11 +208,11 @@ def test_sliding_dissipates_until_rolling(partner):
     assert np.ptp(e[-20:]) < 1e-3 * scale              # conserved once it sticks
 
 
-@pytest.mark.parametrize("top_mode", [wl.FIXED, wl.PLANE])
+@pytest.mark.parametrize("top_mode", [wl.MODE_FIXED, wl.MODE_FLAT])
 def test_kt_zero_reproduces_the_code_before_the_spring(top_mode):
     # reference recorded by the code of commit f19d62c (law A10 only) on this platform: bitwise
     # equal here; the tolerance leaves room for round-off on another build
-    name = "plane" if top_mode == wl.PLANE else "pair"
+    name = "plane" if top_mode == wl.MODE_FLAT else "pair"
     ref = np.load(Path(__file__).parent / "data" / "a10_reference.npz")
     s = walled_box(v_scale=0.2, top_mode=top_mode, kt_ratio=0.0)
     s = advance(s, 2000)

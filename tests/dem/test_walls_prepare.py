@@ -16,7 +16,7 @@ def test_wall_falls_under_sigma_s_alone():
     # one grain far below: the wall feels only sigma_s; Verlet is exact for a constant force
     p = make_particles(np.array([[D, D]]), np.array([D / 2]), RHO)
     L, M, sig = 10 * D, 1.0, 50.0
-    wall = wl.make_top_wall(wl.PLANE, 20 * D, mass_si=M, sigma_s_si=sig)
+    wall = wl.make_top_wall(wl.MODE_FLAT, 20 * D, mass_si=M, sigma_s_si=sig)
     s = make_system(p, ct.law_table(ct.PairLaw(KN)), L, wall=wall)
     n = 1000
     s = advance(s, n)
@@ -31,7 +31,7 @@ def test_rough_wall_feels_the_external_force_on_its_glued_grains():
     L, M, sig = 10 * D, 1.0, 50.0
     p = make_particles(np.array([[D, D], [2 * D, 19.5 * D], [5 * D, 19.5 * D]]),
                        np.array([D / 2] * 3), RHO, kind=np.array([FREE, TOP, TOP]))
-    wall = wl.make_top_wall(wl.ROUGH, 20 * D, mass_si=M, sigma_s_si=sig)
+    wall = wl.make_top_wall(wl.MODE_ROUGH, 20 * D, mass_si=M, sigma_s_si=sig)
     s = make_system(p, ct.law_table(ct.PairLaw(KN)), L, wall=wall)
     f_ext = 3.0 * sig * L  # shared by the two glued grains
     s.particles.ext_force[p.kind == TOP, 1] = f_ext / 2
@@ -46,7 +46,7 @@ def test_flat_wall_is_frictionless_and_balances_forces():
     p = make_particles(np.array([[L / 2, 2 * D - 0.49 * D]]), np.array([D / 2]), RHO,
                        vel=np.array([[0.5, 0.0]]))
     law = ct.law_table(ct.PairLaw(KN, 0.5, 0.4), plane=ct.PairLaw(KN, 0.5, 0.0))
-    wall = wl.make_top_wall(wl.PLANE, 2 * D, mass_si=1.0, sigma_s_si=0.0)
+    wall = wl.make_top_wall(wl.MODE_FLAT, 2 * D, mass_si=1.0, sigma_s_si=0.0)
     s = make_system(p, law, L, wall=wall)
     assert p.force[0, 1] == pytest.approx(-KN * 0.01 * D)  # pushed down by kn * overlap
     assert p.force[0, 0] == 0.0 and p.torque[0] == 0.0     # mu = 0 with the top wall
@@ -54,7 +54,7 @@ def test_flat_wall_is_frictionless_and_balances_forces():
     # with friction the same contact drags the grain backwards
     law2 = ct.law_table(ct.PairLaw(KN, 0.5, 0.4))
     p2 = make_particles(p.pos, p.radius, RHO, vel=np.array([[0.5, 0.0]]))
-    make_system(p2, law2, L, wall=wl.make_top_wall(wl.PLANE, 2 * D, mass_si=1.0))
+    make_system(p2, law2, L, wall=wl.make_top_wall(wl.MODE_FLAT, 2 * D, mass_si=1.0))
     assert p2.force[0, 0] < 0
 
 

@@ -4,7 +4,7 @@ import pytest
 
 from simulator.dem.particles import make_particles
 from simulator.diagnostics.packing import ControlVolume, disk_area_in_band, packing_fraction
-from simulator.diagnostics.profile import fit_shear_rate, inertial_number, velocity_profile
+from simulator.diagnostics.profile import fit_shear_rate, velocity_profile
 
 
 def _cap(r, h):
@@ -47,7 +47,3 @@ def test_linear_profile_fit():
     g, u0, r2 = fit_shear_rate(*velocity_profile(make_particles(pos, np.full(500, 0.1), 1.0,
                                                                 vel=vel), np.linspace(0, 10, 11)))
     assert r2 < 0.95
-
-
-def test_inertial_number():
-    assert inertial_number(2.0, 2.5e-3, 2500.0, 100.0) == pytest.approx(2.0 * 2.5e-3 * 5.0)

@@ -48,7 +48,7 @@ def test_below_tau_min_the_shear_layer_blows_up_and_the_monitor_says_where():
 
 @pytest.mark.parametrize("tau, mach", [(0.52, units.MACH_MAX), (0.51, 0.03)])
 def test_the_shear_cells_bulk_rate_keeps_the_sharpest_shear_layer_stable_down_to(tau, mach):
-    # Measured (2026-12-13): with s_e = s_eps = 1.5 (Numerics.bulk_rate since 0.5.0) the layer
+    # Measured: with s_e = s_eps = 1.5 (the shear cell's resolution.bulk_rate) the layer
     # stays within |rho - 1| < 0.002 here; at Mach 0.1 it blows up at tau = 0.51, at Mach 0.03
     # and 0.05 at tau = 0.505 (next test).
     state = run(tau, kappa=80, bulk_rate=1.5, mach=mach)

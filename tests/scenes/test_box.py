@@ -9,7 +9,9 @@ import xarray as xr
 import yaml
 
 from simulator.scenes import box
-from simulator.scenes.config import ConfigError, from_mapping, load_scene
+from simulator.config import ConfigError, from_mapping
+from simulator.scenes import load_scene
+from simulator.scenes.interface import silent
 from simulator.units import StabilityError
 
 SETTLE = dict(nx=32, ny=64, dx=1.25e-4, y="walls", nu=1e-5, tau=0.8, u_max=0.002,
@@ -70,7 +72,7 @@ def test_outside_the_stability_window_is_refused_before_the_run(changes, fix):
 
 def test_coupled_run_writes_per_grain_series_with_units(tmp_path):
     cfg = config(snapshot_every=0.05)
-    record = box.run(cfg, tmp_path, progress=lambda *_: None)
+    record = box.run(cfg, tmp_path, progress=silent)
     assert record["composition"] == "coupled" and record["n_sub"] >= 1
     ds = xr.open_dataset(tmp_path / "timeseries.nc")
     assert ds.sizes == {"time": 5, "grain": 2}
@@ -96,7 +98,7 @@ def test_fluid_only_box_is_the_fluid_step_alone_and_grains_only_is_the_dem_alone
                        sample_every=0.005)
     b = box.build(fluid_cfg)
     assert b.kind == "fluid"
-    box.run(fluid_cfg, tmp_path / "fluid", progress=lambda *_: None)
+    box.run(fluid_cfg, tmp_path / "fluid", progress=silent)
     ds = xr.open_dataset(tmp_path / "fluid" / "timeseries.nc")
     # walls at rest brake the flow only within sqrt(nu t) ~ 3e-4 m of a wall (8 mm channel)
     assert ds.fluid_ux_mean.values[0] == pytest.approx(1e-3 * 0.005, rel=0.1)
@@ -104,7 +106,7 @@ def test_fluid_only_box_is_the_fluid_step_alone_and_grains_only_is_the_dem_alone
     dry = config(fluid=False, grains=SETTLE["grains"][:1], duration=0.02, sample_every=0.01)
     b = box.build(dry)
     assert b.kind == "grains" and b.lattice is None
-    box.run(dry, tmp_path / "dry", progress=lambda *_: None)
+    box.run(dry, tmp_path / "dry", progress=silent)
     ds = xr.open_dataset(tmp_path / "dry" / "timeseries.nc")
     t = ds.time.values
     np.testing.assert_allclose(ds.vy.values[:, 0], -0.1 * t, rtol=1e-9)
@@ -137,5 +139,5 @@ def test_cli_check_and_run(tmp_path):
 
 
 def test_the_scene_is_registered(tmp_path):
-    module, cfg = load_scene(write(tmp_path))
-    assert module is box and isinstance(cfg, box.Config) and len(cfg.grains) == 2
+    scene, cfg = load_scene(write(tmp_path))
+    assert scene is box.SCENE and isinstance(cfg, box.Config) and len(cfg.grains) == 2

@@ -1,13 +1,15 @@
 """Dry plane shear scene: YAML validation, outputs and their data contract, a short shear."""
-import importlib.util
 import json
 
 import numpy as np
 import pytest
 import xarray as xr
 
+from simulator.cli import main
+from simulator.config import ConfigError
 from simulator.scenes import dry_shear
-from simulator.scenes.config import ConfigError, load_scene
+from simulator.scenes import load_scene
+from simulator.scenes.interface import silent
 
 SMALL = dict(n_grains=150, length_x_d=10.0, inertial_number=0.05, strain=0.6,
              sample_strain=0.01, stiffness_ratio=1000.0)
@@ -35,21 +37,22 @@ def test_bad_scene_files_name_the_key(tmp_path, text, match):
 
 
 def test_scene_file_loads_into_config(tmp_path):
-    module, cfg = load_scene(_yaml(tmp_path, "scene: dry_shear\nwall_velocity: 0.01\n"))
-    assert module is dry_shear and cfg.wall_velocity == 0.01 and cfg.n_grains == 400
+    scene, cfg = load_scene(_yaml(tmp_path, "scene: dry_shear\nwall_velocity: 0.01\n"))
+    assert scene is dry_shear.SCENE and not scene.resumable
+    assert cfg.wall_velocity == 0.01 and cfg.n_grains == 400
     assert cfg.kt_ratio == 0.5  # the tangential spring is on by default
 
 
 def test_thin_cell_refused():
     cfg = dry_shear.Config(**{**SMALL, "n_grains": 60})
     with pytest.raises(ValueError, match="thinner than the exclusion layers"):
-        dry_shear.run(cfg, "/nonexistent-never-written", progress=lambda s: None)
+        dry_shear.run(cfg, "/nonexistent-never-written", progress=silent)
 
 
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("dry")
-    record = dry_shear.run(dry_shear.Config(**SMALL), out, progress=lambda s: None)
+    record = dry_shear.run(dry_shear.Config(**SMALL), out, progress=silent)
     return out, record
 
 
@@ -90,10 +93,7 @@ def test_short_shear_is_physical(short_run):
     assert record["summary"]["gamma_dot"] > 0
 
 
-@pytest.mark.skipif(importlib.util.find_spec("simulator.bench.lbm") is None,
-                    reason="the CLI parser imports every benchmark; simulator.bench.lbm absent")
 def test_cli_run_reports_bad_key(tmp_path, capsys):
-    from simulator.cli import main
     assert main(["run", str(_yaml(tmp_path, "scene: dry_shear\nfoo: 1\n")),
                  "--out", str(tmp_path)]) == 2
     assert "unknown key 'foo'" in capsys.readouterr().err

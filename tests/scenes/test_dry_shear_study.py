@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 
 from simulator.scenes import dry_shear
+from simulator.scenes.interface import silent
 
 MU_C, PHI_C = 0.280, 0.812  # paper's dry-limit constants (eqs. 2, 3)
 TARGET_I = (1e-3, 3e-3, 1e-2, 3e-2, 1e-1)
@@ -45,7 +46,7 @@ def study():
     for target in TARGET_I:
         cfg = dry_shear.Config(n_grains=400, inertial_number=target, strain=STRAIN[target],
                                case=f"I{target:g}")
-        rec = dry_shear.run(cfg, out / cfg.case, progress=lambda s: None)
+        rec = dry_shear.run(cfg, out / cfg.case, progress=silent)
         rows.append({"target_I": target, **rec["summary"], "wall_time": rec["wall_time"]})
     (out / "study.json").write_text(json.dumps(rows, indent=2, default=float))
     print(f"\n{'target':>7} {'I':>9} {'I_sem':>8} {'mu':>7} {'mu_sem':>7} {'phi':>7} "

@@ -11,8 +11,8 @@ from simulator.studies import shear_convergence as sc
 
 SPEC = {"cases": {"inertial": {"eta_f": 1e-3, "gamma_dot": 0.56, "sigma_s": 20.0,
                                "density_ratio": 2.5}},
-        "sizes": {"small": {"n_grains": 120, "length_x_d": 6.0}},
-        "d_over_dx": [6, 8, 12, 16], "numerics": {"averaging_strain": 4.0}}
+        "sizes": {"small": {"setup": {"n_grains": 120, "length_x_d": 6.0}}},
+        "d_over_dx": [6, 8, 12, 16], "settings": {"run": {"averaging_strain": 4.0}}}
 
 
 def test_variants_cross_cases_sizes_and_resolutions():
@@ -20,8 +20,9 @@ def test_variants_cross_cases_sizes_and_resolutions():
     assert sorted(v) == ["inertial_small_d12", "inertial_small_d16", "inertial_small_d6",
                          "inertial_small_d8"]
     case = v["inertial_small_d8"]["case_file"]
-    assert case["numerics"] == {"averaging_strain": 4.0, "n_grains": 120, "length_x_d": 6.0,
-                                "d_over_dx": 8.0}
+    assert case["run"] == {"averaging_strain": 4.0}
+    assert case["setup"] == {"n_grains": 120, "length_x_d": 6.0}
+    assert case["resolution"] == {"d_over_dx": 8.0} and "material" not in case
     assert case["physical"]["gamma_dot"] == 0.56
 
 

@@ -15,33 +15,49 @@ import xarray as xr
 
 from simulator import units
 from simulator.coupling import step as coupled
-from simulator.scenes import shear_cell
+from simulator.scenes.shear_cell import plan
+from simulator.scenes.shear_cell.settings import KIND_OF
 from simulator.studies import stability as st
+
+
+def by_kind(**settings) -> dict:
+    """Settings given by key, as the blocks of a case file (kind -> keys)."""
+    out = {}
+    for key, value in settings.items():
+        out.setdefault(KIND_OF[key], {})[key] = value
+    return out
+
+
+def changed(sc: st.StabilityCase, **settings) -> st.StabilityCase:
+    """The stability case with more settings changed (by key)."""
+    blocks = {kind: dict(values) for kind, values in sc.settings.items()}
+    for kind, values in by_kind(**settings).items():
+        blocks.setdefault(kind, {}).update(values)
+    return replace(sc, settings=blocks)
+
 
 #: the smoke cell (gap of one node: gap_d = 1/6 at d/dx = 6; the window's Mach bound)
 TINY = {"n_grains": 60, "length_x_d": 8.0, "d_over_dx": 6.0, "gap_d": 1 / 6, "mach_max": 0.1,
         "averaging_strain": 0.5, "transient_strain": 0.1, "ramp_strain": 0.2, "max_strain": 0.8}
 #: From the dry-compacted column: over its 0.8 strains the column stretched to eq. (3)'s Phi
-#: (the default start since 0.7.0) is still rearranging (Phi 0.806 -> 0.775), and its power
-#: balance reads 1.62 against 1.004 from the compacted one (measured 2026-12-17), while the
-#: bound below tests a steady balance.
-OK = st.StabilityCase("tiny", "the smoke cell", numerics={**TINY, "start": "compacted"})
+#: (the default start) is still rearranging (Phi 0.806 -> 0.775), and its power balance reads
+#: 1.62 against 1.004 from the compacted one, while the bound below tests a steady balance.
+OK = st.StabilityCase("tiny", "the smoke cell", settings=by_kind(**TINY, start="compacted"))
 REFUSED = st.StabilityCase("tiny_water", "water at 5.6 s-1 on a coarse lattice",
-                           physical=st.WATER_FAST, numerics=TINY)
+                           physical=st.WATER_FAST, settings=by_kind(**TINY))
 
 
 def dense_on_sealed_floor(sc: st.StabilityCase) -> st.StabilityCase:
-    """The case from the dry-compacted column (start: compacted, the default before 0.7.0) on
-    the sealed floor (drain: top, the default), where the trips and the Mach excursion
-    reproduced below were met;
+    """The case from the dry-compacted column (start: compacted) on the sealed floor (drain:
+    top, the default), where the trips and the Mach excursion reproduced below were met;
     with the column drained through both faces, drain: both, the rough-top and 0.75-node cells
-    stay inside the window (measured 2026-12-17: status ok)."""
-    return replace(sc, numerics={**sc.numerics, "drain": "top", "start": "compacted"})
+    stay inside the window (measured: status ok)."""
+    return changed(sc, drain="top", start="compacted")
 
 
 #: eta_f = 10 eta_w at 1.1 s-1, tau ~ 0.6: the rough-top case the density guard stopped
 TAU_06 = st.StabilityCase("tiny_tau_0.6", "tau ~ 0.6, solid Mach bound",
-                          physical={"eta_f": 0.01, "gamma_dot": 1.1}, numerics=TINY)
+                          physical={"eta_f": 0.01, "gamma_dot": 1.1}, settings=by_kind(**TINY))
 FLUID_STOP = re.compile(r"fluid instability at step \d+, node \(x=\d+, y=\d+\): (density deviation"
                         r"|Mach number|non-finite).* exceeds the bound")
 
@@ -54,7 +70,7 @@ def tiny_rows(tmp_path_factory):
 
 def test_the_case_list_covers_the_issue():
     cases = {c.name: c.case() for c in st.CASES}
-    kappas = sorted(c.numerics.stiffness_ratio for c in cases.values())
+    kappas = sorted(c.material.stiffness_ratio for c in cases.values())
     assert kappas[0] == 1e3 and kappas[-1] == 1e6 and {1e4, 1e5} <= set(kappas)
     ph = [c.physical for c in cases.values()]
     assert any(p.eta_f == 2.5 and p.gamma_dot == 0.28 for p in ph)  # 2500 eta_w
@@ -63,7 +79,7 @@ def test_the_case_list_covers_the_issue():
     assert len(water) == 2  # refused at d/dx = 8, run just above the resolution it names
     assert any(p.density_ratio == 0.5 for p in ph)
     assert {20.0, 120.0} <= {p.sigma_s for p in ph}
-    e = [c.numerics.restitution for c in cases.values()]
+    e = [c.material.restitution for c in cases.values()]
     assert min(e) <= 0.05 and max(e) >= 0.99
 
 
@@ -108,7 +124,7 @@ def test_rough_top_at_tau_06_without_the_solid_speed_margin_is_stopped_by_the_mo
     the walls (Ma 0.079 against 0.039 planned here) and the fluid's density leaves the window;
     the monitor stops the run with the step, node and quantity, the records up to the last
     sample go to failure.json, and no result file is written."""
-    monkeypatch.setattr(shear_cell, "SOLID_SPEED_MARGIN_D", 0.0)
+    monkeypatch.setattr(plan, "SOLID_SPEED_MARGIN_D", 0.0)
     row = st.run_case(dense_on_sealed_floor(TAU_06), tmp_path)
     assert row["status"] == "failed" and row["caught_by"] == "fluid monitor"
     assert FLUID_STOP.search(row["message"]) and "Lower the Mach number" in row["message"]
@@ -119,7 +135,7 @@ def test_rough_top_at_tau_06_without_the_solid_speed_margin_is_stopped_by_the_mo
 
 
 def test_the_solid_speed_margin_keeps_the_same_case_in_the_window(tmp_path):
-    assert shear_cell.SOLID_SPEED_MARGIN_D == 10.0
+    assert plan.SOLID_SPEED_MARGIN_D == 10.0
     row = st.run_case(TAU_06, tmp_path)
     assert row["status"] == "ok" and row["finite"] == 1 and row["exceeded"] == ""
     assert row["mach_fluid_max"] < units.MACH_MAX and row["rho_dev_max"] < 0.1
@@ -147,18 +163,16 @@ def test_squeezed_gaps_are_stopped_by_the_monitor(tmp_path, name, where, without
 
 def test_water_near_tau_min_with_a_one_node_gap_and_s_nu_outruns_its_planned_fluid_mach(tmp_path):
     """The study's row water_tau_min_gap_1_node (water at 1.2 s-1, tau = 0.505, d/dx = 8) with
-    the rates of 0.4.0 (bulk_rate null: s_e = s_eps = s_nu), from the dry-compacted column: the
+    the energy moments relaxed at s_nu (bulk_rate null), from the dry-compacted column: the
     fluid next to the moving rough top wall runs far faster than the lattice was planned for
     while the grains stay slow; below the guards' limits it runs, and the row names the fluid
     Mach bound exactly when its peak passes it.
 
-    Measured 2026-12-17 (ad hoc, packings 0-3, 0.7.0 and 0.7.1): peak fluid Mach 0.081-0.115
-    against the planned 0.031, so 2x the plan is a bound with margin. Whether a packing passes
-    0.1 is a matter of its trajectory, not of the rates: packing 0 peaked at 0.115 under 0.7.0
-    and at 0.090 under 0.7.1, whose fluid differs from 0.7.0's by round-off only
-    (benchmarks/coupled.md, "Solid nodes collided too"); packing 3 at 0.081 and 0.104."""
-    case = st.BY_NAME["water_tau_min_gap_1_node"]
-    case = dense_on_sealed_floor(replace(case, numerics={**case.numerics, "bulk_rate": None}))
+    Measured (packings 0-3, two kernels that differ by round-off only): peak fluid Mach
+    0.081-0.115 against the planned 0.031, so 2x the plan is a bound with margin. Whether a
+    packing passes 0.1 is a matter of its trajectory, not of the rates: packing 0 peaked at
+    0.115 and 0.090 with the two kernels (benchmarks/coupled.md, "Solid nodes collided too")."""
+    case = dense_on_sealed_floor(changed(st.BY_NAME["water_tau_min_gap_1_node"], bulk_rate=None))
     row = st.run_case(case, tmp_path)
     # the Mach the run's lattice was planned for, from the run's own record
     planned = json.loads((tmp_path / "run.json").read_text())["monitor"]["mach_fluid_planned"]
@@ -170,7 +184,7 @@ def test_water_near_tau_min_with_a_one_node_gap_and_s_nu_outruns_its_planned_flu
 
 
 def test_the_default_bulk_rate_keeps_the_same_row_below_the_fluid_mach_bound(tmp_path):
-    # Measured (2026-12-13): with s_e = s_eps = 1.5 the row's peak fluid Mach is 0.078 and its
+    # Measured: with s_e = s_eps = 1.5 the row's peak fluid Mach is 0.078 and its
     # peak |rho - 1| 0.035, against 0.115 and 0.050 with s_nu: more damping of the energy
     # moments lowers both.
     row = st.run_case(st.BY_NAME["water_tau_min_gap_1_node"], tmp_path)

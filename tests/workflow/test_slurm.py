@@ -131,7 +131,7 @@ def test_paper_config_is_the_papers_table_at_the_papers_resolution():  # default
     import pandas as pd
 
     paper = yaml.safe_load((ROOT / "config/paper.yaml").read_text())
-    assert paper["numerics"]["n_grains"] == 1253 and paper["numerics"]["d_over_dx"] >= 33
+    assert paper["setup"]["n_grains"] == 1253 and paper["resolution"]["d_over_dx"] >= 33
     assert paper["results"] == "results/paper"
     # the paper's water cases up to 5.6 s-1, which the default table (d/dx = 8) cannot run
     table = pd.read_csv(ROOT / paper["cases"], sep="\t", comment="#")

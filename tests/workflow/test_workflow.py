@@ -1,5 +1,4 @@
-"""The Snakemake workflow: lint, the planned jobs, the schema mirroring the case defaults."""
-import dataclasses
+"""The Snakemake workflow: lint, the planned jobs, the schema mirroring the case settings."""
 import shutil
 import subprocess
 import sys
@@ -8,7 +7,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from simulator.cases import Numerics, case_from_mapping
+from simulator.cases import load_case_table, settings_schema, shared_settings
+from simulator.scenes.shear_cell.plan import estimated_column_height, plan_lattice
+from simulator.scenes.shear_cell.settings import Case, case_from_mapping
 
 ROOT = Path(__file__).resolve().parents[2]
 SNAKEMAKE = shutil.which("snakemake", path=str(Path(sys.executable).parent))
@@ -19,14 +20,13 @@ def snakemake(*args, cwd=ROOT):
     return subprocess.run([SNAKEMAKE, *args], cwd=cwd, capture_output=True, text=True, timeout=300)
 
 
-def test_schema_mirrors_the_numerical_defaults():
+def test_schema_mirrors_the_case_settings():
+    """Each settings block of the workflow schema is what simulator.cases.settings_schema()
+    generates from the dataclasses (keys, types, defaults, descriptions, enum values); after a
+    change to the settings, paste its YAML into the schema."""
     schema = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
-    props = schema["properties"]["numerics"]["properties"]
-    fields = {f.name: f for f in dataclasses.fields(Numerics)}
-    assert set(props) == set(fields)
-    for name, f in fields.items():
-        assert props[name]["default"] == f.default, name
-        assert props[name]["description"] == f.metadata["description"], name
+    for kind, block in settings_schema().items():
+        assert schema["properties"][kind] == block, kind
     for key, spec in schema["properties"].items():
         assert spec.get("description"), f"schema key {key!r} has no description"
         assert "default" in spec, f"schema key {key!r} has no default"
@@ -82,43 +82,50 @@ def test_case_file_rule_writes_a_valid_case(tmp_path):
     data = yaml.safe_load(Path(target).read_text())
     assert data.pop("scene") == "shear_cell"
     case = case_from_mapping(data)
-    assert case.key == "eta0.05_gd1_s50_r2.5" and case.numerics.n_grains == conf["numerics"]["n_grains"]
+    assert case.key == "eta0.05_gd1_s50_r2.5" and case.setup.n_grains == conf["setup"]["n_grains"]
 
 
 @needs_snakemake
-def test_numerics_given_on_the_command_line_reach_the_case_file_as_numbers(tmp_path):
-    """`--config studies=false 'numerics={gap_d: 0.25}'` (Snakemake hands 'false' and the nested
-    values over as strings) is validated and written as the number 0.25, merged with the config
-    file's other numerics."""
+def test_settings_given_on_the_command_line_reach_the_case_file_as_numbers(tmp_path):
+    """`--config studies=false 'resolution={gap_d: 0.25}'` (Snakemake hands 'false' and the
+    nested values over as strings) is validated and written as the number 0.25, beside the config
+    file's other settings."""
     cfg = tmp_path / "config.yaml"
     conf = yaml.safe_load((ROOT / "config/smoke.yaml").read_text())
     conf["results"] = str(tmp_path / "results")
     cfg.write_text(yaml.safe_dump(conf))
     target = f"{tmp_path}/results/cases/eta0.05_gd1_s50_r2.5/case.yaml"
     proc = snakemake(target, "--cores", "1", "--configfile", str(cfg),
-                     "--config", "studies=false", "numerics={gap_d: 0.25, drive: fluid_boundary}")
+                     "--config", "studies=false", "resolution={gap_d: 0.25, d_over_dx: 6}",
+                     "setup={drive: fluid_boundary, n_grains: 60, length_x_d: 8.0}")
     assert proc.returncode == 0, proc.stderr
-    numerics = yaml.safe_load(Path(target).read_text())["numerics"]
-    assert numerics["gap_d"] == 0.25 and isinstance(numerics["gap_d"], float)
-    assert numerics["drive"] == "fluid_boundary"
-    assert numerics["n_grains"] == conf["numerics"]["n_grains"]
+    data = yaml.safe_load(Path(target).read_text())
+    assert data["resolution"]["gap_d"] == 0.25 and isinstance(data["resolution"]["gap_d"], float)
+    assert data["setup"]["drive"] == "fluid_boundary"
+    assert data["run"] == conf["run"]  # the config file's block that --config did not replace
+
+
+@needs_snakemake
+def test_a_config_with_the_former_numerics_block_is_told_where_its_keys_went(tmp_path):
+    cfg = tmp_path / "config.yaml"
+    conf = yaml.safe_load((ROOT / "config/smoke.yaml").read_text())
+    conf["results"] = str(tmp_path / "results")
+    conf["numerics"] = {"gap_d": 0.25}
+    cfg.write_text(yaml.safe_dump(conf))
+    proc = snakemake("-n", "--cores", "1", "--configfile", str(cfg))
+    assert proc.returncode != 0
+    out = proc.stdout + proc.stderr
+    assert "'numerics' was split by kind" in out and "resolution: {gap_d: ...}" in out
 
 
 def test_every_default_case_is_inside_the_stability_window():
     # The default campaign must run, not be refused: plan each case's lattice (the column
     # height estimated from the grain count, as `python -m simulator check` does).
-    import pandas as pd
-
-    from simulator.cases import Case, Physical
-    from simulator.scenes import shear_cell
-
     config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
-    table = pd.read_csv(ROOT / config["cases"], sep="\t", comment="#")
-    numerics = Numerics(**config["numerics"])
-    for row in table.itertuples():
-        case = Case(Physical(eta_f=row.eta_f, gamma_dot=row.gamma_dot, sigma_s=row.sigma_s,
-                             density_ratio=row.density_ratio), numerics)
-        shear_cell.plan_lattice(case, shear_cell.estimated_column_height(case))
+    settings = shared_settings(config)
+    for physical in load_case_table(ROOT / config["cases"], config["rho_f"], config["d_mean"]).values():
+        case = Case(physical, **settings)
+        plan_lattice(case, estimated_column_height(case))
 
 
 def test_default_campaign_table_has_no_duplicate_case():

@@ -1,14 +1,13 @@
 # Configuration, case table and the helpers the rules share. Physics lives in simulator/.
-import pandas as pd
 import yaml
 from snakemake.utils import validate
 
 import simulator
-from simulator.cases import Numerics, Physical, case_key
+from simulator.cases import load_case_table, shared_settings
 
 
 def typed_scalars(value):
-    """Config values as YAML scalars: `--config studies=false 'numerics={gap_d: 0.25}'` hands
+    """Config values as YAML scalars: `--config studies=false 'resolution={gap_d: 0.25}'` hands
     'false' and the values inside the mapping over as strings ('0.25'), which the schema would
     refuse ('not of type number'). Only strings that read as a number or true/false change; a
     --configfile is typed already."""
@@ -24,33 +23,11 @@ def typed_scalars(value):
 
 
 config.update(typed_scalars(dict(config)))
+SETTINGS = shared_settings(config)  # first: names a former key ('numerics') and its new place
 validate(config, "../schemas/config.schema.yaml")
 
 RESULTS = config["results"]
-CASE_COLUMNS = ["group", "eta_f", "gamma_dot", "sigma_s", "density_ratio"]
-
-
-def load_cases(path):
-    """Case table -> {case key: Physical}; refuses duplicated keys and missing columns."""
-    table = pd.read_csv(path, sep="\t", comment="#", dtype={"group": str})
-    missing = [c for c in CASE_COLUMNS if c not in table.columns]
-    if missing:
-        raise ValueError(f"{path}: missing column(s) {missing}; expected {CASE_COLUMNS}")
-    cases = {}
-    for row in table.itertuples(index=False):
-        physical = Physical(eta_f=float(row.eta_f), gamma_dot=float(row.gamma_dot),
-                            sigma_s=float(row.sigma_s), density_ratio=float(row.density_ratio),
-                            rho_f=float(config["rho_f"]), d_mean=float(config["d_mean"]),
-                            group=str(row.group))
-        key = case_key(physical)
-        if key in cases:
-            raise ValueError(f"{path}: case {key} is listed twice")
-        cases[key] = physical
-    return cases
-
-
-CASES = load_cases(config["cases"])
-NUMERICS = Numerics(**config["numerics"])
+CASES = load_case_table(config["cases"], config["rho_f"], config["d_mean"])
 
 
 wildcard_constraints:

@@ -3,7 +3,7 @@ rule case_file:
         f"{RESULTS}/cases/{{case}}/case.yaml",
     params:
         physical=lambda w: CASES[w.case],
-        numerics=NUMERICS,
+        settings=SETTINGS,
     log:
         f"{RESULTS}/logs/case_file/{{case}}.log",
     localrule: True

@@ -27,56 +27,58 @@ properties:
     minimum: 1
     default: 1
     description: Numba threads per simulate job (two jobs at once on 2 cores with 1)
-  numerics:
+  material:
     type: object
     default: {}
     additionalProperties: false
-    description: numerical settings of every case; omitted keys take the defaults of simulator.cases.Numerics
+    description: the grains' contact law (friction, restitution, stiffness, tangential spring) of every
+      case; omitted keys take the defaults of simulator/scenes/shear_cell/settings.py
     properties:
-      n_grains:
-        type: integer
-        default: 200
-        description: number of free grains
-      length_x_d:
+      mu_s:
         type: number
-        default: 10.0
-        description: periodic cell length along the flow, in mean diameters
-      d_over_dx:
-        type: number
-        default: 8.0
-        description: 'resolution: mean diameter over lattice spacing'
-      gap_d:
-        type: number
-        default: 0.14285714285714285
-        description: contact radius minus hydrodynamic radius, over the mean diameter (keeps fluid
-          between touching grains and sets the bed's permeability; fixed in d so that the pore geometry
-          does not change with d_over_dx; 1.14 nodes at 8; 1/6 before 0.6.0)
-      fluid_height_ratio:
-        type: number
-        default: 1.25
-        description: height of the fluid domain over the height of the granular column after compaction
-      bulk_rate:
-        type: [number, "null"]
-        default: 1.5
-        exclusiveMinimum: 0
-        exclusiveMaximum: 2
-        description: "MRT rate s_e = s_eps of the energy moments (bulk viscosity), in (0, 2); null: s_nu = 1/tau. 1.5 (the default since 0.5.0) damps the low-tau regrowth of an undriven packing, which s_nu leaves growing; a free one-node shear layer at tau = 0.505 then blows up (README, known defect)"
-      stiffness_ratio:
-        type: number
-        default: 1000.0
-        description: kappa = kn / sigma_s
+        default: 0.4
+        description: grain-grain friction coefficient (the flat top wall of the fluid_boundary drive is
+          frictionless, as in the paper)
       restitution:
         type: number
         default: 0.5
         description: normal restitution coefficient e in (0, 1]
-      mu_s:
+      stiffness_ratio:
         type: number
-        default: 0.4
-        description: grain-grain friction coefficient (0 with the top wall)
+        default: 1000.0
+        description: kappa = kn / sigma_s
+      kt_ratio:
+        type: number
+        default: 0.5
+        description: 'tangential spring stiffness kt / kn (0: the paper''s law A10 without spring)'
+      zeta_t:
+        type:
+        - number
+        - 'null'
+        default: null
+        description: 'tangential damping ratio of eq. (A10); null: the normal damping ratio of the restitution'
+  resolution:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: the lattice (d/dx, gap, Mach and tau bounds, MRT bulk rate) of every case; omitted keys
+      take the defaults of simulator/scenes/shear_cell/settings.py
+    properties:
+      d_over_dx:
+        type: number
+        default: 8.0
+        description: mean diameter over lattice spacing
+      gap_d:
+        type: number
+        default: 0.14285714285714285
+        description: 'contact radius minus hydrodynamic radius, over the mean diameter: keeps fluid between
+          touching grains and sets the bed''s permeability; fixed in d so that the pore geometry does
+          not change with d_over_dx (1.14 nodes at 8)'
       mach_max:
         type: number
         default: 0.03
-        description: largest lattice Mach number of the fluid (the shear cell's moving grains need less than units.MACH_MAX)
+        description: largest lattice Mach number of the fluid (the shear cell's moving grains need less
+          than units.MACH_MAX)
       tau_min:
         type: number
         default: 0.505
@@ -85,6 +87,20 @@ properties:
         type: number
         default: 5.0
         description: highest relaxation time allowed (sets dt of viscous fluids)
+      bulk_rate:
+        type:
+        - number
+        - 'null'
+        default: 1.5
+        description: 'MRT rate s_e = s_eps of the energy moments (bulk viscosity), in (0, 2); null: s_nu
+          = 1/tau. 1.5 damps the low-tau regrowth of an undriven packing, which s_nu leaves growing'
+  run:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: how long a case runs and what it averages (strains, sampling, control volume) of every
+      case; omitted keys take the defaults of simulator/scenes/shear_cell/settings.py
+    properties:
       ramp_strain:
         type: number
         default: 0.5
@@ -100,7 +116,9 @@ properties:
       max_strain:
         type: number
         default: 30.0
-        description: "the most strain a case may run: past ramp + transient + averaging it goes on, half a strain at a time, until its steady-state test passes (a viscous packing dilates slowly: the pore fluid must flow in through the bed)"
+        description: 'the most strain a case may run: past ramp + transient + averaging it goes on, half
+          a strain at a time, until its steady-state test passes (a viscous packing dilates slowly: the
+          pore fluid must flow in through the bed)'
       sample_strain:
         type: number
         default: 0.02
@@ -109,49 +127,67 @@ properties:
         type: integer
         default: 5
         description: grain layers next to each wall left out of the control volume
+  setup:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: the cell, its drive and its start (size, drive, drainage, start state, seed) of every
+      case; omitted keys take the defaults of simulator/scenes/shear_cell/settings.py
+    properties:
+      n_grains:
+        type: integer
+        default: 200
+        description: number of free grains
+      length_x_d:
+        type: number
+        default: 10.0
+        description: periodic cell length along the flow, in mean diameters
+      fluid_height_ratio:
+        type: number
+        default: 1.25
+        description: height of the fluid domain over the height of the granular column after compaction
       drive:
         type: string
-        default: rough_top
-        description: 'how the shear reaches the grains: ''rough_top'' (a rough top wall moving with the
-          fluid''s Couette profile, the default) or ''fluid_boundary'' (the paper''s literal set-up: a
-          flat frictionless top wall, the gradient imposed on the fluid only)'
         enum:
         - rough_top
         - fluid_boundary
+        default: rough_top
+        description: 'how the shear reaches the grains: ''rough_top'' (a rough top wall moving with the
+          fluid''s Couette profile) or ''fluid_boundary'' (the paper''s literal set-up: a flat frictionless
+          top wall, the gradient imposed on the fluid only)'
       drain:
         type: string
-        default: top
-        description: 'faces of the granular column open to clear fluid: ''top'' (the paper''s: the
-          rough bottom layer is stuck to the box floor, so a dilating bed draws fluid in through the
-          top wall only) or ''both'' (since 0.6.2: the bottom layer stands on a clear fluid layer
-          held at the pressure of the clear fluid above, so the fluid comes in through both faces;
-          shear_cell.DrainedFloor)'
         enum:
         - top
         - both
+        default: top
+        description: 'faces of the granular column open to clear fluid: ''top'' (the paper''s: the rough
+          bottom layer is stuck to the box floor, so a dilating bed draws fluid in through the top wall
+          only) or ''both'' (the bottom layer stands on a clear fluid layer held at the pressure of the
+          clear fluid above, so the fluid comes in through both faces)'
       start:
         type: string
-        default: eq3
-        description: 'the packing the shear starts from: ''eq3'' (the default since 0.7.0: the
-          dry-compacted column stretched upwards, affinely, to the Phi that eq. (3) predicts at the
-          imposed I and Iv with the constants start_phi_c, start_a, start_alpha_v, so that a viscous
-          bed need not draw the fluid of its whole dilation in through the bed; shear_cell.start_phi)
-          or ''compacted'' (the dry-compacted column, the default before 0.7.0)'
         enum:
         - eq3
         - compacted
+        default: eq3
+        description: 'the packing the shear starts from: ''eq3'' (the dry-compacted column stretched upwards,
+          affinely, to the Phi that eq. (3) gives at the imposed I and Iv with the constants start_phi_c,
+          start_a, start_alpha_v, so that a viscous bed need not draw the fluid of its whole dilation
+          in through the bed) or ''compacted'' (the dry-compacted column)'
       start_phi_c:
         type: number
         default: 0.8137
-        description: Phi_c of the start 'eq3' (the 0.6.1 default campaign's fit)
+        description: 'Phi_c of eq. (3) for the start ''eq3'': an input that places the start, not a result'
       start_a:
         type: number
         default: 0.4
-        description: a of the start 'eq3' (the 0.6.1 default campaign's fit)
+        description: 'a of eq. (3) for the start ''eq3'': an input that places the start, not a result'
       start_alpha_v:
         type: number
         default: 1.18
-        description: alpha_v of the start 'eq3' (the 0.6.1 default campaign's fit)
+        description: 'alpha_v of eq. (1) for the start ''eq3'': an input that places the start, not a
+          result'
       seed:
         type: integer
         default: 0

@@ -18,11 +18,18 @@ properties:
     items: {type: number, exclusiveMinimum: 0}
   sizes:
     type: object
-    description: system-size name -> numerics (n_grains, length_x_d)
+    description: system-size name -> settings blocks of a case file (e.g. setup with n_grains,
+      length_x_d)
     minProperties: 1
     additionalProperties:
       type: object
-  numerics:
+  settings:
     type: object
     default: {}
-    description: numerics common to every run (keys of simulator.cases.Numerics)
+    additionalProperties: false
+    description: settings blocks common to every run (keys of simulator/scenes/shear_cell/settings.py)
+    properties:
+      material: {type: object}
+      resolution: {type: object}
+      run: {type: object}
+      setup: {type: object}

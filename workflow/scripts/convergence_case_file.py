@@ -1,4 +1,5 @@
-from simulator.cases import case_from_mapping, write_case_file
+from simulator.cases import write_case_file
+from simulator.scenes.shear_cell.settings import case_from_mapping
 
 with open(snakemake.log[0], "w") as log:
     mapping = {k: v for k, v in snakemake.params.case_file.items() if k != "scene"}

@@ -1,7 +1,9 @@
-"""The constitutive laws of Amarsid et al., PRE 96, 012901 (2017), as plain NumPy functions.
+"""The dimensionless numbers and constitutive laws of Amarsid et al., PRE 96, 012901 (2017),
+defined once for the diagnostics, the scenes, the fits and the figures.
 
 Notation: d mean grain diameter [m], ρs grain density [kg m-3], ηf fluid viscosity [Pa s],
-γ̇ measured shear rate [s-1], σn = σs + σL granular normal stress [Pa].
+γ̇ shear rate [s-1], σn = σs + σL granular normal stress [Pa]. The functions take scalars or
+arrays and return the same (a NumPy float for a scalar).
 """
 
 from __future__ import annotations
@@ -9,19 +11,37 @@ from __future__ import annotations
 import numpy as np
 
 
+def _where_loaded(sigma_n_si, value):
+    """``value`` where σn > 0, NaN elsewhere (an unloaded packing has no I or Iv)."""
+    s = np.asarray(sigma_n_si, dtype=float)
+    return np.where(s > 0, value, np.nan)[()]
+
+
 def inertial_number(gamma_dot_si, sigma_n_si, d_si, rho_s_si):
-    """I = γ̇ d (ρs/σn)^½ (Sec. III; σs replaced by σn to account for lift)."""
-    return np.asarray(gamma_dot_si) * d_si * np.sqrt(rho_s_si / np.asarray(sigma_n_si))
+    """I = |γ̇| d (ρs/σn)^½ (Sec. III, σn for σs to account for lift); NaN where σn <= 0."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        value = np.abs(gamma_dot_si) * d_si * np.sqrt(rho_s_si / np.asarray(sigma_n_si, float))
+    return _where_loaded(sigma_n_si, value)
+
+
+def shear_rate_at_inertial_number(I, sigma_n_si, d_si, rho_s_si):
+    """The shear rate at which a packing under σn has the inertial number I: γ̇ = I (σn/ρs)^½ / d."""
+    return np.asarray(I) * np.sqrt(sigma_n_si / np.asarray(rho_s_si, float)) / d_si
 
 
 def viscous_number(gamma_dot_si, sigma_n_si, eta_f_si):
-    """Iv = ηf γ̇ / σn (Sec. I, with σn for σs)."""
-    return eta_f_si * np.asarray(gamma_dot_si) / np.asarray(sigma_n_si)
+    """Iv = ηf |γ̇| / σn (Sec. I, σn for σs); NaN where σn <= 0."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        value = eta_f_si * np.abs(gamma_dot_si) / np.asarray(sigma_n_si, float)
+    return _where_loaded(sigma_n_si, value)
 
 
 def stokes_number(I, Iv):
-    """St = I²/Iv = ρs d² γ̇ / ηf (Sec. III)."""
-    return np.asarray(I) ** 2 / np.asarray(Iv)
+    """St = I²/Iv = ρs d² γ̇ / ηf (Sec. III); NaN where Iv <= 0 (the dry limit)."""
+    iv = np.asarray(Iv, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        value = np.asarray(I, dtype=float)[()] ** 2 / iv
+    return np.where(iv > 0, value, np.nan)[()]
 
 
 def visco_inertial_number(I, Iv, alpha_v):
@@ -30,7 +50,7 @@ def visco_inertial_number(I, Iv, alpha_v):
     The second form is the same number (αv/St · I² = αv Iv) but stays finite when St → ∞
     (ηf → 0, dry limit) and needs no division by I.
     """
-    return np.sqrt(np.asarray(I) ** 2 + alpha_v * np.asarray(Iv))
+    return np.sqrt(np.asarray(I, dtype=float)[()] ** 2 + alpha_v * np.asarray(Iv))
 
 
 def mu_of_Im(Im, mu_c, delta_mu, b):

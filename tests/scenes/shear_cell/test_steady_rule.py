@@ -1,13 +1,13 @@
-"""The shear cell's steady-state test (simulator.scenes.shear_cell.steady_window) on synthetic
-series: a column that still dilates is not steady, even when mu and Phi look stationary."""
+"""The shear cell's steady-state test (simulator.scenes.shear_cell.outputs.steady_rule) on
+synthetic series: a column that still dilates is not steady, even when mu and Phi look stationary."""
 import numpy as np
-import pytest
 
-from simulator.cases import Case, Numerics, Physical
-from simulator.scenes.shear_cell import STEADY_SERIES, steady_window
+from simulator.scenes.shear_cell.outputs import STEADY_SERIES, steady_rule
+from simulator.scenes.shear_cell.settings import Case, Physical, Run
 
-CASE = Case(Physical(), Numerics(ramp_strain=0.5, transient_strain=1.0, averaging_strain=3.0,
-                                 sample_strain=0.02))
+CASE = Case(Physical(), run=Run(ramp_strain=0.5, transient_strain=1.0, averaging_strain=3.0,
+                                sample_strain=0.02))
+RULE = steady_rule(CASE)
 
 
 def series(n_strain, drift_wall_d_per_strain=0.0, seed=0):
@@ -36,7 +36,7 @@ def test_a_stationary_record_is_mostly_found_steady_over_at_least_the_averaging_
     found = 0
     for seed in SEEDS:
         ts = series(4.5, seed=seed)
-        start = steady_window(ts, CASE)
+        start = RULE.window_start(ts)
         if start is not None:
             found += 1
             assert ts["strain"][-1] - ts["strain"][start] >= 3.0 - 0.02
@@ -44,9 +44,9 @@ def test_a_stationary_record_is_mostly_found_steady_over_at_least_the_averaging_
 
 
 def test_a_rising_column_is_not_steady_although_mu_and_phi_are():
-    # 0.04 d per strain: the creep of the dilating viscous case of the shear_cell docstring,
-    # below the wall's own sample-to-sample noise (0.05 d) but 0.12 d over a 3-strain window.
-    assert sum(steady_window(series(4.5, 0.04, seed=seed), CASE) is not None for seed in SEEDS) <= 1
+    # 0.04 d per strain, the creep of a dilating viscous case: below the wall's own
+    # sample-to-sample noise (0.05 d) but 0.12 d over a 3-strain window.
+    assert sum(RULE.window_start(series(4.5, 0.04, seed=seed)) is not None for seed in SEEDS) <= 1
 
 
 def test_once_the_creep_stops_a_longer_record_finds_the_steady_part():
@@ -54,7 +54,7 @@ def test_once_the_creep_stops_a_longer_record_finds_the_steady_part():
     for seed in SEEDS:
         ts = series(12.0, seed=seed)
         ts["wall_height"] = ts["wall_height"] + 0.04 * 2.5e-3 * np.minimum(ts["strain"], 6.0)
-        start = steady_window(ts, CASE)
+        start = RULE.window_start(ts)
         if start is not None:
             found += 1
             # not in the early creep: the window may take in its last ~2 strains, a rise of
@@ -64,9 +64,11 @@ def test_once_the_creep_stops_a_longer_record_finds_the_steady_part():
 
 
 def test_a_record_shorter_than_the_averaging_window_after_the_transient_is_not_steady():
-    assert steady_window(series(3.5), CASE) is None
+    assert RULE.window_start(series(3.5)) is None
 
 
-def test_max_strain_below_the_planned_length_is_refused():
-    with pytest.raises(ValueError, match="max_strain"):
-        Numerics(max_strain=2.0)
+def test_without_a_window_the_last_half_past_the_transient_is_averaged_and_flagged():
+    ts = series(4.5, 0.04, seed=0)
+    start, is_steady = RULE.averaging_start(ts)
+    first = int(np.flatnonzero(ts["strain"] >= 1.5)[0])
+    assert not is_steady and start == first + (ts["strain"].size - first) // 2

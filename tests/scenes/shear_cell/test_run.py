@@ -1,6 +1,5 @@
 """The immersed shear cell end to end on a tiny case: outputs, refusals, kill and resume."""
 import json
-import os
 import pickle
 import signal
 import subprocess
@@ -13,19 +12,35 @@ import xarray as xr
 import yaml
 
 from simulator.analysis import layout
+from simulator.dem import contacts as ct
+from simulator.dem.particles import BOTTOM
+from simulator.diagnostics import packing
+from simulator.lbm import fields
+from simulator.lbm.lattice import EX
+from simulator.diagnostics import granular
+from simulator.scenes.shear_cell import plan
+from simulator.scenes.shear_cell.settings import KIND_OF, case_from_mapping
 
 TINY = {"scene": "shear_cell",
         "physical": {"eta_f": 0.1, "gamma_dot": 1.0, "sigma_s": 50.0, "density_ratio": 2.5, "group": "test"},
-        "numerics": {"n_grains": 60, "length_x_d": 8.0, "d_over_dx": 6.0, "averaging_strain": 0.6,
-                     "transient_strain": 0.2, "ramp_strain": 0.2, "excluded_layers": 2,
-                     "sample_strain": 0.05, "max_strain": 1.5}}
+        "setup": {"n_grains": 60, "length_x_d": 8.0},
+        "resolution": {"d_over_dx": 6.0},
+        "run": {"averaging_strain": 0.6, "transient_strain": 0.2, "ramp_strain": 0.2,
+                "excluded_layers": 2, "sample_strain": 0.05, "max_strain": 1.5}}
 
 
-def write_case(path, **changes):
+def tiny_mapping(physical=None, **settings):
+    """The TINY case file's mapping with changes: ``physical`` values and settings by key (each
+    goes to its kind's block)."""
     data = yaml.safe_load(yaml.safe_dump(TINY))
-    for block, values in changes.items():
-        data[block].update(values)
-    path.write_text(yaml.safe_dump(data))
+    data["physical"].update(physical or {})
+    for key, value in settings.items():
+        data.setdefault(KIND_OF.get(key, "setup"), {})[key] = value
+    return data
+
+
+def write_case(path, physical=None, **settings):
+    path.write_text(yaml.safe_dump(tiny_mapping(physical, **settings)))
     return path
 
 
@@ -73,9 +88,9 @@ def steps_checkpointed(path) -> int:
 def test_killed_run_resumes_to_the_same_result(reference, tmp_path):
     case = write_case(tmp_path / "case.yaml")
     out = tmp_path / "out"
-    env = dict(os.environ, SIMULATOR_CHECKPOINT_EVERY_S="0")
-    proc = subprocess.Popen([sys.executable, "-m", "simulator", "run", str(case), "--out", str(out)],
-                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen([sys.executable, "-m", "simulator", "run", str(case), "--out", str(out),
+                             "--checkpoint-every", "0"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     ckpt = out / "checkpoint.pkl"
     deadline = time.time() + 300
     # Kill a few samples in, read from the checkpoint itself rather than guessed from a sleep:
@@ -98,38 +113,40 @@ def test_killed_run_resumes_to_the_same_result(reference, tmp_path):
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)  # bitwise
 
 
-@pytest.mark.parametrize("block,values,match", [
-    ("physical", {"eta_f": -1e-3}, "eta_f"),
-    ("physical", {"sigma_s": 0.0}, "sigma_s"),
-    ("numerics", {"n_grainz": 3}, "unknown key 'numerics.n_grainz'"),
-    ("numerics", {"bulk_rate": 2.0}, "key 'bulk_rate' must lie in (0, 2)"),
+@pytest.mark.parametrize("physical,settings,match", [
+    ({"eta_f": -1e-3}, {}, "eta_f"),
+    ({"sigma_s": 0.0}, {}, "sigma_s"),
+    ({}, {"n_grainz": 3}, "unknown key 'setup.n_grainz'"),
+    ({}, {"bulk_rate": 2.0}, "key 'bulk_rate' must lie in (0, 2)"),
 ])
-def test_broken_case_is_refused_and_writes_nothing(tmp_path, block, values, match):
-    case = write_case(tmp_path / "case.yaml", **{block: values})
+def test_broken_case_is_refused_and_writes_nothing(tmp_path, physical, settings, match):
+    case = write_case(tmp_path / "case.yaml", physical, **settings)
     proc = run(case, "--out", tmp_path / "out")
     assert proc.returncode == 2 and match in proc.stderr
     assert not (tmp_path / "out").exists()
 
 
-def tiny_cell(**numerics):
-    """The TINY case built (no run), with changes to its numerics."""
-    from simulator.scenes import shear_cell
-    mapping = yaml.safe_load(yaml.safe_dump(TINY))
+def tiny_case(**settings):
+    mapping = tiny_mapping(**settings)
     mapping.pop("scene")
-    mapping["numerics"].update(numerics)
-    return shear_cell.build(shear_cell.load(mapping))
+    return case_from_mapping(mapping)
+
+
+def tiny_cell(**settings):
+    """The TINY case built (no run), with changes to its settings."""
+    return plan.build(tiny_case(**settings))
 
 
 def test_a_case_without_the_bulk_rate_key_damps_the_energy_moments_at_1_5():
-    """The default since 0.5.0 (tests/coupling/test_undriven_packing.py says why)."""
+    """The default (tests/coupling/test_undriven_packing.py says why)."""
     rates = tiny_cell().coupling.fluid.relaxation
     assert rates.s_e == rates.s_eps == 1.5 != rates.s_nu
 
 
 @pytest.mark.parametrize("bulk_rate", [None, 1.5, 1.2])
 def test_the_bulk_rate_key_sets_the_energy_moments_rates_of_the_cell(bulk_rate):
-    """numerics.bulk_rate reaches the cell's MRT rates s_e = s_eps; null keeps s_nu = 1/tau
-    (the rates of version 0.4.0 and earlier)."""
+    """resolution.bulk_rate reaches the cell's MRT rates s_e = s_eps; null keeps s_nu = 1/tau
+    (a plain MRT with the magic parameter)."""
     cell = tiny_cell(bulk_rate=bulk_rate)
     rates = cell.coupling.fluid.relaxation
     expected = rates.s_nu if bulk_rate is None else bulk_rate
@@ -139,7 +156,7 @@ def test_the_bulk_rate_key_sets_the_energy_moments_rates_of_the_cell(bulk_rate):
 
 def test_case_outside_the_stability_window_is_refused_before_running(tmp_path):
     # Water at 5.6 s-1 on a coarse lattice: tau would fall below tau_min at the Mach bound.
-    case = write_case(tmp_path / "case.yaml", physical={"eta_f": 1e-3, "gamma_dot": 5.6})
+    case = write_case(tmp_path / "case.yaml", {"eta_f": 1e-3, "gamma_dot": 5.6})
     proc = run(case, "--out", tmp_path / "out")
     assert proc.returncode == 2 and "below tau_min" in proc.stderr and "d/dx >=" in proc.stderr
     assert not (tmp_path / "out").exists()
@@ -150,7 +167,7 @@ def test_check_prints_the_plan_or_the_refusal_without_running(tmp_path):
                         capture_output=True, text=True, timeout=300)
     assert ok.returncode == 0, ok.stderr
     assert "lattice: 48 x" in ok.stdout and "margins:" in ok.stdout and "estimated cost" in ok.stdout
-    bad = write_case(tmp_path / "b.yaml", physical={"eta_f": 1e-3, "gamma_dot": 5.6})
+    bad = write_case(tmp_path / "b.yaml", {"eta_f": 1e-3, "gamma_dot": 5.6})
     proc = subprocess.run([sys.executable, "-m", "simulator", "check", str(bad)], capture_output=True,
                           text=True, timeout=300)
     assert proc.returncode == 2 and "below tau_min" in proc.stderr and "d/dx >=" in proc.stderr
@@ -161,7 +178,7 @@ def test_the_papers_literal_drive_does_not_shear_the_grains(tmp_path, reference)
     # (~15 Pa here) to the grains, but its viscous stress is only eta_f gamma_dot = 0.1 Pa: the
     # packing rides on the bottom wall (measured gamma_dot ~ -0.005 s-1 against 1 s-1 imposed,
     # mu ~ 0), while the rough top drive shears it (the reference run).
-    case = write_case(tmp_path / "case.yaml", numerics={"drive": "fluid_boundary"})
+    case = write_case(tmp_path / "case.yaml", drive="fluid_boundary")
     proc = run(case, "--out", tmp_path / "out")
     assert proc.returncode == 0, proc.stderr
     literal = xr.open_dataset(tmp_path / "out" / "steady.nc")
@@ -171,11 +188,11 @@ def test_the_papers_literal_drive_does_not_shear_the_grains(tmp_path, reference)
     assert float(rough["gamma_dot"]) > 0.5 and float(rough["mu"]) > 0.1
 
 
-def viscous_run(root, **numerics):
+def viscous_run(root, **settings):
     """The tiny cell at eta_f = 1 Pa s (eta_f gamma_dot / sigma_s = 0.02), one strain, from the
     dense dry-compacted column (start: compacted), whose dilation must draw in its fluid."""
-    case = write_case(root / "case.yaml", physical={"eta_f": 1.0},
-                      numerics={"max_strain": 1.0, "start": "compacted", **numerics})
+    case = write_case(root / "case.yaml", {"eta_f": 1.0},
+                      **{"max_strain": 1.0, "start": "compacted", **settings})
     proc = run(case, "--out", root / "out")
     assert proc.returncode == 0, proc.stderr
     return xr.open_dataset(root / "out" / "timeseries.nc")
@@ -187,7 +204,7 @@ def viscous_top(tmp_path_factory):
 
 
 def test_a_viscous_packing_that_dilates_puts_its_pore_fluid_in_suction(viscous_top):
-    # Pore-pressure feedback (shear_cell docstring): at eta_f gamma_dot / sigma_s = 0.02 the
+    # Pore-pressure feedback (shear_cell.boundaries): at eta_f gamma_dot / sigma_s = 0.02 the
     # sheared packing dilates faster than the fluid can flow in through the bed, so the pore
     # fluid is in suction and the grain skeleton carries sigma_s plus that suction. Measured on
     # this cell (1 strain): suction 1.3 sigma_s on average, sigma_n 2.5 sigma_s, the wall 0.3 d
@@ -209,7 +226,6 @@ def test_drain_both_stands_the_column_on_a_clear_layer_sheared_like_the_rest():
     """drain: both lifts the column by the clear height above it (estimated before compaction),
     adds those rows to the lattice and keeps the imposed Couette profile: the glued bottom
     grains move at -gamma_dot h/2 about the column's mid-height, as with drain: top."""
-    from simulator.dem.particles import BOTTOM
     top, both = tiny_cell(), tiny_cell(drain="both")
     assert top.floor is None and top.drive.y_floor_si == 0.0
     floor = both.drive.y_floor_si
@@ -229,8 +245,6 @@ def test_the_drained_floor_moves_mass_between_the_clear_layers_and_conserves_it(
     """refill brings the layer below the column and the clear fluid above it to their common
     mean density, taking the mass from above (the box's fluid volume is fixed), and keeps each
     node's velocity: total mass to round-off, velocities to 1e-12."""
-    from simulator.lbm import fields
-    from simulator.lbm.lattice import EX
     cell = tiny_cell(drain="both")
     s, nx = cell.state, cell.state.fluid.nx
     f = s.fluid.f
@@ -277,14 +291,9 @@ def test_start_eq3_predicts_phi_from_the_imposed_numbers():
     """start_phi is eq. (3) at Im_0 = (I_0^2 + alpha_v Iv_0)^(1/2) of the imposed values, worked
     by hand for the TINY case (0.1 Pa s, 1 s-1, 50 Pa, r = 2.5, d = 2.5 mm): I_0 = 2.5e-3
     (2500 / 50)^(1/2) = 0.017678, Iv_0 = 0.002, Im_0^2 = 3.125e-4 + 1.18 x 0.002 = 2.6725e-3."""
-    from simulator.scenes import shear_cell
-    mapping = yaml.safe_load(yaml.safe_dump(TINY))
-    mapping.pop("scene")
-    mapping["numerics"]["start"] = "compacted"
-    assert shear_cell.start_phi(shear_cell.load(mapping)) is None
-    mapping["numerics"]["start"] = "eq3"  # the default since 0.7.0
+    assert plan.start_phi(tiny_case(start="compacted")) is None
     expected = 0.8137 / (1.0 + 0.40 * 2.6725e-3 ** 0.5)
-    assert shear_cell.start_phi(shear_cell.load(mapping)) == pytest.approx(expected, rel=1e-4)
+    assert plan.start_phi(tiny_case()) == pytest.approx(expected, rel=1e-4)  # eq3, the default
 
 
 def test_start_eq3_stretches_the_compacted_column_to_the_predicted_phi():
@@ -292,14 +301,11 @@ def test_start_eq3_stretches_the_compacted_column_to_the_predicted_phi():
     (within 0.002: stretch_column stops within 1e-3 relative), the grains sit at rest, no two
     overlap more than before, and the lattice grows with the column. Target 0.70 (start_a =
     3.1), well below the compacted ~0.8, so that the stretch is large."""
-    from simulator.diagnostics import packing
-    from simulator.dem import contacts as ct
-    from simulator.scenes import shear_cell
     compacted = tiny_cell(start="compacted")
     cell = tiny_cell(start="eq3", start_a=3.1)
-    target = shear_cell.start_phi(cell.case)
+    target = plan.start_phi(cell.case)
     assert 0.69 < target < 0.71
-    cv = shear_cell.control_volume(cell.case, cell.state.dem)
+    cv = granular.control_volume(cell.state.dem, 2.5e-3, cell.case.run.excluded_layers)
     p = cell.state.dem.particles
     assert packing.packing_fraction(p, cv) == pytest.approx(target, abs=0.002)
     assert float(np.abs(p.vel[p.free]).max()) == 0.0

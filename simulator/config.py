@@ -1,34 +1,32 @@
-"""Scene files: YAML with a top-level ``scene:`` kind, validated into a scene's Config dataclass.
+"""Settings as small documented dataclasses, validated from YAML mappings; errors name the key.
 
-``SCENES`` maps a kind to the module that implements it; a scene module exposes
-``Config`` (a frozen dataclass: each field has a default and a ``description`` in its metadata,
-and ``__post_init__`` checks values) and ``run(config, out_dir) -> dict``. Adding a scene is one
-line here. Errors name the offending key.
+Every settings dataclass of a scene declares its fields with :func:`described` (a default and a
+description that the documentation and the workflow's JSON schema show) and checks its values in
+``__post_init__``. :func:`from_mapping` builds one from a mapping: unknown keys, wrong types and
+values refused by ``__post_init__`` all raise :class:`ConfigError` with the key path
+(``resolution.gap_d``). A field typed with an :class:`enum.Enum` takes the member's value
+(``drain: both``) and lists the allowed values when refused.
 """
 from __future__ import annotations
 
 import dataclasses
-import importlib
+import enum
 import types
 import typing
-from pathlib import Path
-
-import yaml
-
-SCENES = {
-    "dry_shear": "simulator.scenes.dry_shear",
-    "shear_cell": "simulator.scenes.shear_cell",
-    "box": "simulator.scenes.box",
-}
 
 
 class ConfigError(ValueError):
-    """A scene file that does not validate; the message names the key."""
+    """A settings file or value that does not validate; the message names the key."""
 
 
 def described(default, description: str):
     """A dataclass field with its default and the description that docs and schemas show."""
     return dataclasses.field(default=default, metadata={"description": description})
+
+
+def choices(enum_type: type[enum.Enum]) -> list[str]:
+    """The values a field of ``enum_type`` accepts, in declaration order."""
+    return [member.value for member in enum_type]
 
 
 def _coerce(value, tp, key):
@@ -38,6 +36,13 @@ def _coerce(value, tp, key):
         if value is None:
             return None
         return _coerce(value, args[0], key)
+    if isinstance(tp, type) and issubclass(tp, enum.Enum):
+        if isinstance(value, tp):
+            return value
+        try:
+            return tp(value)
+        except ValueError:
+            raise ConfigError(f"key {key!r} = {value!r} must be one of {choices(tp)}") from None
     if tp is bool:
         if not isinstance(value, bool):
             raise ConfigError(f"key {key!r}: expected true/false, got {value!r}")
@@ -64,9 +69,10 @@ def _coerce(value, tp, key):
 
 def from_mapping(cls, mapping: dict, where: str = ""):
     """Build dataclass ``cls`` from a mapping; unknown keys, wrong types and values refused by
-    ``__post_init__`` all raise ConfigError naming the key."""
+    ``__post_init__`` all raise ConfigError naming the key (prefixed by ``where``)."""
     if not isinstance(mapping, dict):
-        raise ConfigError(f"{where or 'scene file'}: expected a mapping of keys, got {mapping!r}")
+        raise ConfigError(f"{where.rstrip('.') or 'settings'}: expected a mapping of keys, "
+                          f"got {mapping!r}")
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(mapping) - set(fields))
@@ -81,28 +87,23 @@ def from_mapping(cls, mapping: dict, where: str = ""):
         raise ConfigError(f"{where}{err}") from err
 
 
+def plain(value):
+    """A settings value as YAML, JSON and netCDF write it: an enum member as its value."""
+    return value.value if isinstance(value, enum.Enum) else value
+
+
+def to_mapping(obj, only_changed: bool = True) -> dict:
+    """The fields of a settings dataclass as plain values; with ``only_changed``, only those
+    that differ from the class defaults."""
+    out = {}
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if only_changed and f.default is not dataclasses.MISSING and value == f.default:
+            continue
+        out[f.name] = plain(value)
+    return out
+
+
 def describe(cls) -> dict[str, str]:
     """key -> description, for documentation and the workflow schema."""
     return {f.name: f.metadata.get("description", "") for f in dataclasses.fields(cls)}
-
-
-def load_scene(path: str | Path):
-    """(scene module, validated Config) from a YAML scene file."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"{path}: no such scene file")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{path}: not valid YAML ({err})") from err
-    if not isinstance(data, dict) or "scene" not in data:
-        raise ConfigError(f"{path}: missing key 'scene' (one of {sorted(SCENES)})")
-    data = dict(data)
-    kind = data.pop("scene")
-    if kind not in SCENES:
-        raise ConfigError(f"{path}: key 'scene' = {kind!r} is not one of {sorted(SCENES)}")
-    module = importlib.import_module(SCENES[kind])
-    # A scene with nested blocks (the shear cell's case file) validates itself through load().
-    if hasattr(module, "load"):
-        return module, module.load(data)
-    return module, from_mapping(module.Config, data)

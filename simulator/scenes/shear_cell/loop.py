@@ -1,0 +1,113 @@
+"""The shear cell's run loop: build, shear one sample at a time until steady, write the outputs.
+
+The run goes at least ramp + transient + averaging, then on, half a strain at a time
+(:data:`STEADY_CHECK_STRAIN`), until the steady test passes or ``run.max_strain`` is sheared: a
+viscous packing must draw in the fluid of its dilation through the bed, so how long a case
+needs is decided by what it measures. A checkpoint (``out_dir/checkpoint.pkl``) is written
+every ``checkpoint_every_s`` seconds and removed once the results are complete; ``resume``
+continues from it, bitwise as if never stopped (:mod:`simulator.runner`).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+import simulator
+from simulator import io, runner
+from simulator.coupling import step as coupled
+from simulator.scenes.interface import to_stderr
+from simulator.scenes.shear_cell import measure, outputs
+from simulator.scenes.shear_cell.boundaries import clear_fluid_from
+from simulator.scenes.shear_cell.plan import Cell, build
+from simulator.scenes.shear_cell.settings import Case
+
+#: strain between two steady tests once the planned length is run
+STEADY_CHECK_STRAIN = 0.5
+#: seconds between checkpoints
+CHECKPOINT_EVERY_S = 180.0
+
+
+@dataclass(frozen=True)
+class Progressing:
+    """What a checkpoint holds: the coupled model (its walls follow the ramp), the state and
+    the samples taken so far."""
+
+    coupling: coupled.Coupling
+    state: coupled.CoupledState
+    rows: tuple
+
+
+@dataclass(frozen=True)
+class Shearing:
+    """The steps of the run loop for one built cell: advance a sample, and ask if it is steady."""
+
+    cell: Cell
+
+    @property
+    def strain_per_step(self) -> float:
+        return self.cell.case.physical.gamma_dot * self.cell.lattice.units.dt_si
+
+    def advance(self, p: Progressing, n_samples: int) -> Progressing:
+        """Drive, advance one sample's steps, refill the drained floor, measure; n times."""
+        cell, case = self.cell, self.cell.case
+        c, s, rows = p.coupling, p.state, list(p.rows)
+        for _ in range(n_samples):
+            c = cell.drive.apply(c, s, s.step * self.strain_per_step)
+            s = coupled.advance(c, s, cell.steps_per_sample)
+            inflow = rows[-1]["floor_inflow"] if rows else 0.0
+            if cell.floor is not None:
+                inflow += cell.floor.refill(s, clear_fluid_from(s, case.physical.d_mean),
+                                            c.units.dx_si)
+            row = measure.sample(cell, c, s)
+            row["floor_inflow"] = inflow
+            row["strain"] = s.step * self.strain_per_step
+            row["time"] = s.step * c.units.dt_si
+            rows.append(row)
+        return Progressing(c, s, tuple(rows))
+
+    def steady_now(self, p: Progressing) -> bool:
+        """Past the planned length, every STEADY_CHECK_STRAIN: has the steady test passed?"""
+        n, planned = len(p.rows), self.cell.planned_samples
+        check_every = max(1, int(round(STEADY_CHECK_STRAIN / self.cell.case.run.sample_strain)))
+        if n < planned or (n - planned) % check_every:
+            return False
+        ts = {k: np.array([r[k] for r in p.rows]) for k in ("strain", *outputs.STEADY_SERIES)}
+        return outputs.steady_rule(self.cell.case).window_start(ts) is not None
+
+
+def run(case: Case, out_dir: str | Path, resume: bool = False, progress=to_stderr,
+        checkpoint_every_s: float = CHECKPOINT_EVERY_S) -> dict:
+    """Build, shear to steady state, and write timeseries.nc, steady.nc and run.json; a run
+    stopped by a guard writes failure.json and raises."""
+    out_dir, t_start = Path(out_dir), time.perf_counter()
+    cell = build(case, progress)
+    shearing = Shearing(cell)
+    start = measure.health(cell, cell.coupling, cell.state)
+    ny, nx = cell.shape
+    bar = runner.Progress(case.key, cell.n_samples, unit="strain", emit=progress,
+                          unit_per_step=cell.steps_per_sample * shearing.strain_per_step,
+                          nodes=nx * ny * cell.steps_per_sample)
+    checkpoint = out_dir / "checkpoint.pkl"
+    t_run = time.perf_counter()
+    done = runner.run_steps(
+        Progressing(cell.coupling, cell.state, ()), shearing.advance, cell.n_samples, chunk=1,
+        checkpoint_path=checkpoint, checkpoint_every_s=checkpoint_every_s,
+        fingerprint=f"{io.case_hash(case.to_mapping())}-{simulator.__version__}", resume=resume,
+        progress=bar, until=shearing.steady_now,
+        on_error=partial(_keep_failure, cell, start, t_run, out_dir))
+    shear_wall = time.perf_counter() - t_run
+    record = outputs.write_results(cell, start, done.rows, done.state.step,
+                                   time.perf_counter() - t_start, shear_wall, out_dir)
+    checkpoint.unlink(missing_ok=True)  # the result is complete
+    return record
+
+
+def _keep_failure(cell: Cell, start: dict, t_run: float, out_dir: Path, p: Progressing,
+                  err: Exception) -> None:
+    """A run stopped by a guard leaves its record so far (failure.json); other errors are bugs."""
+    if isinstance(err, coupled.GUARD_ERRORS):
+        outputs.write_failure(cell, start, t_run, out_dir, p.rows, err)
