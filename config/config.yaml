@@ -13,6 +13,11 @@ run: {}
 # The start state is an input of the campaign, not a result: every case starts from the Phi
 # that eq. (3) gives at its imposed I and Iv with these constants (setup.start: eq3).
 setup: {start_phi_c: 0.8137, start_a: 0.40, start_alpha_v: 1.18}
+# Run-to-run scatter of a case, for the fits' errors: these cases again from other packings
+# (setup.seed). One inertial and one viscous case, about 10 min of one-core time.
+replicates:
+  cases: [eta0.01_gd2.2_s50_r2.5, eta0.1_gd2.8_s50_r2.5]
+  seeds: [1, 2, 3, 4]
 resources:
   simulate_runtime_min: 60
   simulate_mem_mb: 2000

@@ -23,6 +23,9 @@ run:
   transient_strain: 2.0
   averaging_strain: 8.0
   excluded_layers: 5           # the paper's control volume: five layers off each wall
+replicates:                   # one viscous case from four more packings
+  cases: [eta0.1_gd2.8_s50_r2.5]
+  seeds: [1, 2, 3, 4]
 resources:
   simulate_runtime_min: 4320   # 3 days: a guess, not a measurement; see the README
   simulate_mem_mb: 4000        # a 1.9 M-node lattice: well under 1 GB

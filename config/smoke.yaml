@@ -15,6 +15,9 @@ run:
   transient_strain: 0.2
   ramp_strain: 0.2
   max_strain: 1.5        # a tiny chain test: at most half a strain past the planned 1.0
+replicates:            # two more packings of one case: the chain of the run-to-run scatter
+  cases: [eta0.2_gd1_s50_r2.5]
+  seeds: [1, 2]
 resources:
   simulate_runtime_min: 10
   simulate_mem_mb: 1000

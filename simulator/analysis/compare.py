@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import fitting
+from . import fitting, scatter
 from .campaign import common_settings, open_campaign
 from .layout import is_setting
 from .lsq import FitError
@@ -32,7 +32,8 @@ def _alpha_v(cases: fitting.Cases) -> dict:
 
 
 def compare_campaigns(results_dirs: list[str | os.PathLike]) -> dict:
-    """Each ``<dir>/campaign.nc`` -> its settings that differ between the campaigns, its case
+    """Each ``<dir>/campaign.nc`` (with its ``scatter.nc``, the run-to-run scatter, where there
+    is one) -> its settings that differ between the campaigns, its case
     counts and αv (with the 1σ profile interval of :func:`fitting.determine_alpha_v`) on its own
     fitted cases (``own``) and on the cases fitted in all of them (``common``)."""
     if len(results_dirs) < 2:
@@ -45,7 +46,9 @@ def compare_campaigns(results_dirs: list[str | os.PathLike]) -> dict:
                                     "aggregate rule) with this results folder first")
         ds = open_campaign(path)
         settings = {k: v for k, v in ds.attrs.items() if is_setting(k)}
-        loaded.append((str(d), ds, settings, fitting.select_cases(ds)[0]))
+        scatter_path = Path(d) / "scatter.nc"
+        floor = scatter.floor(scatter.open_scatter(scatter_path) if scatter_path.exists() else None)
+        loaded.append((str(d), ds, settings, fitting.select_cases(ds, floor)[0]))
     _, differing = common_settings([n for _, _, n, _ in loaded])
     common = set.intersection(*(set(c.case) for *_, c in loaded))
     rows = []

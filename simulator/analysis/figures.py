@@ -23,7 +23,7 @@ import xarray as xr  # noqa: E402
 from simulator import rheology  # noqa: E402
 from simulator.io import write_text  # noqa: E402
 from .campaign import failures_table  # noqa: E402
-from .paper import PAPER, compare_with_paper  # noqa: E402
+from .paper import PAPER, compare_with_paper, verdict  # noqa: E402
 
 MARKERS = "osD^v<>pPX*h"
 
@@ -91,6 +91,14 @@ def fig2_control_parameters(campaign: xr.Dataset, fits: xr.Dataset, path) -> Pat
     return _save(fig, path)
 
 
+def alpha_v_label(fits: xr.Dataset) -> str:
+    """αv as the figures print it: with its error where it was fitted, else marked fixed."""
+    value = float(fits["alpha_v"])
+    if fits["alpha_v"].attrs.get("status", "fitted") == "fitted":
+        return f"αv = {value:.2f} ± {float(fits['alpha_v_err']):.2f}"
+    return f"αv = {value:.2f}, fixed (not fitted)"
+
+
 def fig3_collapse(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
     """Fig. 3: μ(Im) and Φ(Im) with eq. (2), (3) fitted and the paper's curves, αv fitted."""
     c = _fitted(campaign, fits)
@@ -111,7 +119,7 @@ def fig3_collapse(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
             lines = ax.plot(Im, law(Im, *fitted), "k-", label=f"fit {eq}")
         lines += ax.plot(Im, law(Im, *(_paper(n) for n in names)), "k--", label="paper")
         ax.set_xscale("log")
-        ax.set_xlabel(f"Im (αv = {float(fits['alpha_v']):.2f} ± {float(fits['alpha_v_err']):.2f})")
+        ax.set_xlabel(f"Im ({alpha_v_label(fits)})")
         ax.set_ylabel(label)
         ax.set_title(f"rms {float(fits[f'collapse_rms_Im_{y}']):.3g}", fontsize=8)
         if y == "mu":
@@ -204,23 +212,11 @@ def _csv(rows: list[dict], columns: list[str]) -> str:
 def constants_table(fits: xr.Dataset, path) -> Path:
     """CSV: every fitted constant with its errors beside the paper's value and the tolerance."""
     rows = compare_with_paper(fits)
+    av = next(r for r in rows if r["name"] == "alpha_v")
     for r in rows:
-        if r["failure_reason"]:
-            r["verdict"] = "not fitted: " + r["failure_reason"]
-        elif not r["determined"]:
-            undetermined = (f"its error {r['err']:.3g} exceeds the tolerance's half-width "
-                            f"{r['tolerance_half_width']:.3g}")
-            if r["boot_excludes"]:
-                side = "above" if r["boot_lower"] > r["band_upper"] else "below"
-                r["verdict"] = (f"misses the tolerance: {undetermined}, but the bootstrap's central "
-                                f"68 % ({r['boot_lower']:.3g} to {r['boot_upper']:.3g}) lies wholly "
-                                f"{side} the band [{r['band_lower']:.3g}, {r['band_upper']:.3g}]")
-            else:
-                r["verdict"] = "not determined: " + undetermined
-        else:
-            r["verdict"] = "agrees" if r["within_tolerance"] else "misses the tolerance"
-    cols = ["name", "fitted", "err", "err_cov", "err_boot", "boot_lower", "boot_upper", "paper",
-            "paper_err", "tolerance", "verdict"]
+        r["verdict"] = verdict(r, av["status"], av["fitted"])
+    cols = ["name", "status", "fitted", "err", "err_cov", "err_boot", "boot_lower", "boot_upper",
+            "paper", "paper_err", "tolerance", "verdict"]
     if "mu_slope" in fits:  # delta_mu / b: measured even where delta_mu and b are not apart
         rows.append({"name": "mu_slope", "fitted": float(fits["mu_slope"]),
                      "err": float(fits["mu_slope_err"]), "err_cov": float(fits["mu_slope_err"]),

@@ -7,9 +7,9 @@ Pipeline (:func:`fit_campaign`), on the cases that passed the homogeneity check:
    χ²(αv) = χ²_eq2(αv) + χ²_eq3(αv), each the best fit of eq. (2) resp. (3) against
    Im = I(1 + αv/St)^½ (eq. 1). Its 1σ interval is where the profile rises by
    Δχ² = max(1, χ²_min/ν) (Birge-scaled profile likelihood), and a bootstrap over cases.
-3. Eqs. (2), (3) at that αv, weighted by the measured sem (with the measured run-to-run
-   scatter of a case in quadrature, ``SEM_FLOOR``) and the
-   error of Im (from the sem of γ̇ and σn) by effective variance; uncertainties from the
+3. Eqs. (2), (3) at that αv, weighted by the measured sem with the run-to-run scatter of a
+   case in quadrature (measured by the campaign's replicated cases, :mod:`.scatter`) and the
+   error of Im (from those of γ̇ and σn) by effective variance; uncertainties from the
    covariance (at fixed αv, plus in quadrature the constant's shift across the αv interval:
    a and b are correlated with αv) and from the bootstrap (which re-determines αv).
 4. Eqs. (6), (7): cn = 1/Im², ct = μ/Im² (Sec. IV, eqs. 4–5) fitted against Φ; and the
@@ -21,6 +21,10 @@ Pipeline (:func:`fit_campaign`), on the cases that passed the homogeneity check:
 A fit that cannot be done raises :class:`FitError` (αv, eqs. 2 and 3) or, for the secondary
 results (eqs. 6, 7, exponents, collapse on I or Iv, bootstrap), records NaN together with the
 reason in the variable's ``failure_reason`` attribute and the ``fit_failures`` global attribute.
+Every constant carries a ``status`` attribute: ``fitted``, ``fixed`` (αv held at a value given
+by the config, or at the paper's where the data cannot fit it: ``status_reason`` says which;
+no error) or ``not fitted`` (NaN, with its ``failure_reason``), so that nothing the data did not
+determine can read as a result.
 """
 from __future__ import annotations
 
@@ -34,32 +38,38 @@ from simulator import rheology
 from simulator.io import stamp, write_netcdf
 
 from . import layout, lsq
-from .fitting import (BOOT_PERCENTILES, SEM_FLOOR, VISCOSITY_REL_FLOOR, AlphaV, CoreFits,
-                      _constants, bootstrap, collapse_residuals, determine_alpha_v, fit_at,
-                      mu_slope, select_cases, viscosities)
+from .fitting import (BOOT_PERCENTILES, AlphaV, CoreFits, _constants, bootstrap,
+                      collapse_residuals, determine_alpha_v, fit_at, mu_slope, select_cases,
+                      viscosities)
 from .lsq import FitError
 from .paper import LONG_NAMES, PAPER
+from .scatter import Floor
+
+FITTED, FIXED, NOT_FITTED = "fitted", "fixed", "not fitted"
 
 # ---------------------------------------------------------------- fits.nc
 
 def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int = 200,
-                 seed: int = 0, sem_floor=SEM_FLOOR) -> xr.Dataset:
+                 seed: int = 0, floor: Floor | None = None,
+                 fixed_because: str = "fixed by the caller") -> xr.Dataset:
     """The whole pipeline of this module's docstring -> the fits Dataset (``fits.nc``).
 
-    ``alpha_v=None`` determines αv from the data; a number holds it fixed (recorded in the
-    ``alpha_v_method`` attribute), e.g. for a campaign that cannot constrain it.
+    ``alpha_v=None`` determines αv from the data; a number holds it fixed (status ``fixed``,
+    ``fixed_because`` its reason, no error). ``floor``: the run-to-run scatter added to each
+    case's errors (None: none, the block sems alone).
     Layout: one 0-d variable per constant ``name`` with ``name_err`` (the larger of the
     covariance and bootstrap errors), ``name_err_cov``, ``name_err_boot``, ``name_paper``,
     ``name_paper_err``; ``collapse_rms_{Im,I,Iv}_{mu,phi}`` and ``collapse_redchi2_...``;
     per-case ``I``, ``Iv``, ``St``, ``Im``, ``Im_err``, ``cn``, ``ct`` on the ``case`` dimension;
     the campaign's settings attributes (``<kind>_<key>``).
     """
-    cases, excluded = select_cases(campaign, sem_floor)
+    floor = Floor.none("no run-to-run scatter given") if floor is None else floor
+    cases, excluded = select_cases(campaign, floor)
     if alpha_v is None:
         av = determine_alpha_v(cases)
         av_value, method = av.value, "minimum of the joint chi2 of eqs. (2), (3) over alpha_v"
     else:
-        av, av_value, method = float(alpha_v), float(alpha_v), "held fixed by the caller"
+        av, av_value, method = float(alpha_v), float(alpha_v), f"held fixed: {fixed_because}"
     core = fit_at(cases, av_value)
     consts = _constants(core)
     # The covariance is at fixed αv, but a and b trade off against αv (all enter via Im): add
@@ -74,19 +84,22 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
     ds = xr.Dataset()
     for name, value in consts.items():
         res = _result_for(core, name)
-        attrs = {"units": "1", "long_name": LONG_NAMES[name]}
-        if isinstance(res, FitError):
-            attrs["failure_reason"] = str(res)
-            failures.append(f"{name}: {res}")
+        attrs = {"units": "1", "long_name": LONG_NAMES[name], "status": FITTED}
+        if name == "alpha_v" and not isinstance(av, AlphaV):
+            attrs.update(status=FIXED, status_reason=fixed_because)
+        if isinstance(res, FitError) or not np.isfinite(value):
+            attrs.update(status=NOT_FITTED, failure_reason=str(res) if isinstance(res, FitError)
+                         else "the fit returned no finite value")
+            failures.append(f"{name}: {attrs['failure_reason']}")
         elif res is not None:
             attrs.update(chi2=res.chi2, dof=res.dof, notes="; ".join(res.notes))
         err_cov = float(np.hypot(_cov_error(core, name, av), shift.get(name, 0.0)))
         boot = samples.get(name, np.array([]))
         boot = boot[np.isfinite(boot)]
-        if isinstance(res, FitError):
-            # A constant the full data do not determine has no error either, whatever the
-            # resamples that did fit it scatter by; its failure_reason already says why.
-            err_boot = np.nan
+        if attrs["status"] != FITTED:
+            # A constant the data do not determine, or one held fixed, has no error either,
+            # whatever the resamples scatter by; its status says why.
+            err_cov = err_boot = np.nan
         else:
             err_boot = float(np.std(boot, ddof=1)) if boot.size >= 10 else np.nan
             if n_boot and boot.size < 10:
@@ -161,8 +174,9 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
     ds.attrs.update(
         alpha_v_method=method, n_cases_fitted=cases.n, n_boot=n_boot, bootstrap_seed=seed,
         excluded_cases="; ".join(excluded), fit_failures="; ".join(failures),
-        sem_floor_mu=sem_floor["mu"], sem_floor_phi=sem_floor["phi"],
-        viscosity_rel_floor=VISCOSITY_REL_FLOOR,
+        run_to_run_mu=floor.mu, run_to_run_phi=floor.phi,
+        run_to_run_gamma_dot_rel=floor.gamma_dot_rel, run_to_run_sigma_n_rel=floor.sigma_n_rel,
+        run_to_run_source=floor.source,
         error_convention="_err = max(_err_cov, _err_boot); covariance Birge-scaled by max(1, chi2/dof) "
                          "and combined with the shift across the alpha_v interval",
     )
@@ -191,7 +205,7 @@ def _result_for(core: CoreFits, name: str):
 
 def _cov_error(core: CoreFits, name: str, av) -> float:
     if name == "alpha_v":
-        return av.err_profile if isinstance(av, AlphaV) else 0.0
+        return av.err_profile if isinstance(av, AlphaV) else np.nan
     res = _result_for(core, name)
     if isinstance(res, FitError):
         return np.nan
@@ -210,22 +224,24 @@ def open_fits(path: str | os.PathLike) -> xr.Dataset:
 
 
 def fit_campaign_or_fixed_alpha(campaign: xr.Dataset, alpha_v: float | None = None,
-                                n_boot: int = 200, seed: int = 0) -> xr.Dataset:
-    """:func:`fit_campaign`, falling back to the paper's alpha_v = 2 when the data cannot
-    constrain alpha_v (e.g. a campaign without viscous cases); the reason is recorded in the
-    ``alpha_v_fallback`` attribute so the report can say why alpha_v was not fitted. If even
-    that fails, the returned Dataset holds only the reason (attribute ``fit_error``)."""
+                                n_boot: int = 200, seed: int = 0,
+                                floor: Floor | None = None) -> xr.Dataset:
+    """:func:`fit_campaign` with αv fitted, or fixed where the config gives it; where the data
+    cannot fit αv (e.g. a campaign without viscous cases), the other constants at the paper's
+    αv, with αv's status ``fixed`` and the reason it could not be fitted (never as if fitted).
+    If even that fails, the returned Dataset holds only the reason (attribute ``fit_error``)."""
     if alpha_v is not None:
-        return fit_campaign(campaign, alpha_v=float(alpha_v), n_boot=n_boot, seed=seed)
+        return fit_campaign(campaign, alpha_v=float(alpha_v), n_boot=n_boot, seed=seed,
+                            floor=floor, fixed_because="fixed by the campaign config (fit.alpha_v)")
     try:
-        return fit_campaign(campaign, n_boot=n_boot, seed=seed)
+        return fit_campaign(campaign, n_boot=n_boot, seed=seed, floor=floor)
     except FitError as err:
         first = err
+    paper = PAPER["alpha_v"][0]
     try:
-        fits = fit_campaign(campaign, alpha_v=PAPER["alpha_v"][0], n_boot=n_boot, seed=seed)
+        return fit_campaign(campaign, alpha_v=paper, n_boot=n_boot, seed=seed, floor=floor,
+                            fixed_because=f"not fitted ({first}); held at the paper's {paper:g}")
     except FitError as err:
         # Nothing can be fitted (too few or too noisy cases): record why, for the report.
-        return stamp(xr.Dataset(attrs={"fit_error": f"{first}; with alpha_v = 2: {err}"}),
+        return stamp(xr.Dataset(attrs={"fit_error": f"{first}; with alpha_v = {paper:g}: {err}"}),
                      "Fits of Amarsid et al. 2017: not possible for this campaign")
-    fits.attrs["alpha_v_fallback"] = f"alpha_v held at the paper's value: {first}"
-    return fits

@@ -13,17 +13,7 @@ from simulator import rheology
 
 from . import lsq
 from .lsq import FitError
-
-#: Floors added in quadrature to the measured sem: the run-to-run scatter of one case. The block
-#: sem of a case's time series measures only how well its time average is known; independent
-#: packings of the same case scatter more (convergence study: five seeds of water at
-#: 0.56 s-1, 20 Pa, d/dx = 8 gave std 0.011 in μ and 0.0048 in Φ, 4x the block sem, which also
-#: grows by up to 2x when fewer, longer blocks are used on the viscous cases' series: the series
-#: decorrelate over about a strain). With the sem alone a few long, quiet cases would carry the
-#: fit. Both floors are far below the acceptance tolerances (μc ± 0.03, Φc ± 0.01).
-SEM_FLOOR = {"mu": 0.011, "phi": 0.0048}
-#: Relative floor for the errors of cn and ct (same reason; 1 % ≪ their decades of range).
-VISCOSITY_REL_FLOOR = 1e-2
+from .scatter import Floor
 
 #: Percentiles of the bootstrap reported beside its std: the central 68 %, the 1σ points of a
 #: normal distribution. A skewed bootstrap has a std set by its long tail while its percentiles
@@ -42,10 +32,10 @@ class Cases:
     case: np.ndarray
     I: np.ndarray
     Iv: np.ndarray
-    rel_err_gamma_dot: np.ndarray  # sem/mean of the measured shear rate
+    rel_err_gamma_dot: np.ndarray  # sem/mean of the measured shear rate (scatter included)
     rel_err_sigma_n: np.ndarray
     mu: np.ndarray
-    mu_err: np.ndarray  # sem with SEM_FLOOR in quadrature
+    mu_err: np.ndarray  # sem with the run-to-run scatter in quadrature
     phi: np.ndarray
     phi_err: np.ndarray
 
@@ -57,7 +47,7 @@ class Cases:
         return replace(self, **{k: getattr(self, k)[idx] for k in self.__dataclass_fields__})
 
     def Im(self, alpha_v: float) -> tuple[np.ndarray, np.ndarray]:
-        """Im (eq. 1) and its error from the sem of γ̇ and σn.
+        """Im (eq. 1) and its error from the errors of γ̇ and σn.
 
         Im² = I² + αv Iv with I² ∝ γ̇²/σn and Iv ∝ γ̇/σn, so
         δIm/Im = ½ [((2I² + αv Iv)/Im²)² (δγ̇/γ̇)² + (δσn/σn)²]^½.
@@ -67,14 +57,19 @@ class Cases:
         return Im, 0.5 * Im * np.hypot(k * self.rel_err_gamma_dot, self.rel_err_sigma_n)
 
 
-def select_cases(campaign: xr.Dataset, sem_floor=SEM_FLOOR) -> tuple[Cases, list[str]]:
-    """The cases to fit, and the reasons others were left out.
+def select_cases(campaign: xr.Dataset, floor: Floor) -> tuple[Cases, list[str]]:
+    """The cases to fit with their errors, and the reasons others were left out.
 
     Excluded: cases flagged ``steady == 0`` (no steady window within the case's ``max_strain``:
     a viscous packing still dilating, its skeleton loaded by the pore suction, is a transient,
     not a point of the steady rheology), cases flagged ``homogeneous == 0`` (the paper's
-    averages assume a homogeneous shear band in the control volume) and cases with non-finite
-    or non-positive γ̇, σn, Φ, μ.
+    averages assume a homogeneous shear band in the control volume), cases with non-finite
+    or non-positive γ̇, σn, Φ, μ and cases whose sem of one of them is not finite.
+
+    Errors: each case's block sem with the run-to-run scatter ``floor`` in quadrature (a
+    packing's time average is known better than where another packing of the same case would
+    land; with the sem alone a few long, quiet cases would carry the fit). A NaN floor (none
+    measured) leaves the sem alone.
     """
     n = campaign.sizes.get("case", 0)
     keep = np.ones(n, dtype=bool)
@@ -90,19 +85,25 @@ def select_cases(campaign: xr.Dataset, sem_floor=SEM_FLOOR) -> tuple[Cases, list
         bad = keep & ~(np.isfinite(v) & (v > 0) if name != "eta_f" else np.isfinite(v) & (v >= 0))
         excluded += [f"{c}: {name} = {x}" for c, x in zip(ids[bad], v[bad])]
         keep &= ~bad
+    for name in ("gamma_dot", "sigma_n", "phi", "mu"):
+        v = campaign[name + "_sem"].values
+        bad = keep & ~np.isfinite(v)
+        excluded += [f"{c}: {name}_sem = {x}" for c, x in zip(ids[bad], v[bad])]
+        keep &= ~bad
     c = campaign.isel(case=np.flatnonzero(keep))
 
-    def sem(name):
-        return np.nan_to_num(c[name + "_sem"].values, nan=0.0)
+    def with_floor(err, extra):
+        return err if not np.isfinite(extra) else np.hypot(err, extra)
 
     g, s = c["gamma_dot"].values, c["sigma_n"].values
     I = rheology.inertial_number(g, s, c["d_mean"].values, c["rho_s"].values)
     Iv = rheology.viscous_number(g, s, c["eta_f"].values)
     cases = Cases(
         case=c["case"].values.astype(str), I=I, Iv=Iv,
-        rel_err_gamma_dot=sem("gamma_dot") / g, rel_err_sigma_n=sem("sigma_n") / s,
-        mu=c["mu"].values, mu_err=np.hypot(sem("mu"), sem_floor["mu"]),
-        phi=c["phi"].values, phi_err=np.hypot(sem("phi"), sem_floor["phi"]),
+        rel_err_gamma_dot=with_floor(c["gamma_dot_sem"].values / g, floor.gamma_dot_rel),
+        rel_err_sigma_n=with_floor(c["sigma_n_sem"].values / s, floor.sigma_n_rel),
+        mu=c["mu"].values, mu_err=with_floor(c["mu_sem"].values, floor.mu),
+        phi=c["phi"].values, phi_err=with_floor(c["phi_sem"].values, floor.phi),
     )
     return cases, excluded
 
@@ -184,9 +185,9 @@ class CoreFits:
 
 
 def viscosities(cases: Cases, alpha_v: float):
-    """cn = 1/Im², ct = μ/Im² (Sec. IV, eqs. 4–5) and their errors (sem of γ̇, σn, μ; floor)."""
+    """cn = 1/Im², ct = μ/Im² (Sec. IV, eqs. 4–5) and their errors (from those of γ̇, σn, μ)."""
     Im, sIm = cases.Im(alpha_v)
-    rel_cn = np.hypot(2 * sIm / Im, VISCOSITY_REL_FLOOR)
+    rel_cn = 2 * sIm / Im
     rel_ct = np.hypot(rel_cn, cases.mu_err / cases.mu)
     cn, ct = 1.0 / Im**2, cases.mu / Im**2
     return cn, rel_cn * cn, ct, rel_ct * ct

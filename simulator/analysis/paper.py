@@ -46,7 +46,8 @@ def compare_with_paper(fits: xr.Dataset) -> list[dict]:
     """Rows (name, fitted, err, err_cov, err_boot, boot_lower, boot_upper, paper, paper_err,
     tolerance, band_lower, band_upper, within, determined, boot_excludes, reason).
 
-    ``within_tolerance`` is the nominal test of the value. ``determined`` says whether the test
+    ``status`` is the constant's (``fitted``, ``fixed``, ``not fitted``) and ``verdict`` what the
+    report says of it (:func:`verdict`). ``within_tolerance`` is the nominal test of the value. ``determined`` says whether the test
     means anything: it is False where the constant's error is wider than the tolerance's
     half-width (e.g. delta_mu = 0.68 +- 2.3 against 0.783 +- 30 %, where Im << b leaves only
     delta_mu / b measured), so that an undetermined value is neither passed nor failed.
@@ -85,7 +86,41 @@ def compare_with_paper(fits: xr.Dataset) -> list[dict]:
             "boot_excludes": bool(lower > band[1] or upper < band[0]),  # False where NaN
             "tolerance_half_width": half_width,
             "failure_reason": fits[name].attrs.get("failure_reason", ""),
+            # a fits.nc without statuses: what its NaN and failure reasons say
+            "status": fits[name].attrs.get("status", "not fitted" if not np.isfinite(v) or
+                                           fits[name].attrs.get("failure_reason") else "fitted"),
+            "status_reason": fits[name].attrs.get("status_reason", ""),
         })
     return rows
 
 
+
+
+def verdict(row: dict, alpha_v_status: str = "fitted", alpha_v: float = float("nan")) -> str:
+    """The report's verdict on one constant (a row of :func:`compare_with_paper`): "agrees" or
+    "misses the tolerance" for a fitted constant whose error is within the tolerance's
+    half-width; "not determined" (or a miss, where the bootstrap's central 68 % lies wholly
+    outside the band) for one whose error is wider; "not fitted" or "fixed" with the reason for
+    one the data did not fit. A constant fitted while αv was held fixed is only ever "within"
+    or "outside the tolerance, at αv fixed", never "agrees": part of its value is the choice."""
+    if row["status"] == "fixed":
+        return f"fixed at {row['fitted']:.4g}, not fitted: {row['status_reason']}"
+    if row["status"] != "fitted":
+        return "not fitted: " + (row["failure_reason"] or "no finite value")
+    if not row["determined"]:
+        undetermined = (f"its error {row['err']:.3g} exceeds the tolerance's half-width "
+                        f"{row['tolerance_half_width']:.3g}")
+        if row["boot_excludes"]:
+            side = "above" if row["boot_lower"] > row["band_upper"] else "below"
+            text = (f"misses the tolerance: {undetermined}, but the bootstrap's central 68 % "
+                    f"({row['boot_lower']:.3g} to {row['boot_upper']:.3g}) lies wholly {side} "
+                    f"the band [{row['band_lower']:.3g}, {row['band_upper']:.3g}]")
+        else:
+            text = "not determined: " + undetermined
+    elif alpha_v_status == "fitted":
+        text = "agrees" if row["within_tolerance"] else "misses the tolerance"
+    else:
+        text = "within the tolerance" if row["within_tolerance"] else "outside the tolerance"
+    if alpha_v_status != "fitted" and row["name"] != "alpha_v":
+        text += f" (at alpha_v fixed at {alpha_v:.4g}, not fitted)"
+    return text

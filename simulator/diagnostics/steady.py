@@ -157,6 +157,39 @@ def window_flags(ts: dict, start: int, is_steady: bool) -> dict:
                             f"{HOMOGENEITY_R2}, else 0")}
 
 
+def drift(strain: np.ndarray, x: np.ndarray) -> tuple[float, float]:
+    """(slope per unit strain, its standard error) of the least-squares line through ``x``
+    against ``strain``. The samples are correlated, so the ordinary error of the slope is
+    scaled by the ratio of the residuals' block-averaged sem to their naive one (the
+    effective number of independent samples)."""
+    strain, x = np.asarray(strain, float), np.asarray(x, float)
+    ok = np.isfinite(strain) & np.isfinite(x)
+    strain, x = strain[ok], x[ok]
+    if strain.size < 8:
+        return float("nan"), float("nan")
+    slope, intercept = np.polyfit(strain, x, 1)
+    res = x - (slope * strain + intercept)
+    naive = np.std(res, ddof=1) / np.sqrt(res.size)
+    inflation = block_sem(res) / naive if naive > 0 else 1.0
+    ols = np.sqrt(np.sum(res**2) / (res.size - 2) / np.sum((strain - strain.mean())**2))
+    return float(slope), float(ols * max(inflation, 1.0))
+
+
+def window_drifts(ts: dict, quantities: dict, start: int) -> dict:
+    """``<name>_drift`` and ``<name>_drift_sem`` over the averaging window from ``start``, for
+    each name of ``quantities`` (name -> (units, long_name)): how fast a quantity still moves
+    per unit strain where it is averaged (a draining case drifts; a steady one does not)."""
+    strain = np.asarray(ts["strain"])[start:]
+    out = {}
+    for name, (units, long_name) in quantities.items():
+        slope, sem = drift(strain, np.asarray(ts[name])[start:])
+        out[name + "_drift"] = (slope, units, f"slope per unit strain of {long_name} over the "
+                                "averaging window (linear fit)")
+        out[name + "_drift_sem"] = (sem, units, f"standard error of {name}_drift (samples' "
+                                    "correlation included)")
+    return out
+
+
 def window_statistics(ts: dict, names, start: int) -> dict[str, tuple[float, float, float]]:
     """name -> (mean, std, sem) of each series of ``names`` from sample ``start`` on."""
     return {name: summarize(np.asarray(ts[name])[start:]) for name in names}

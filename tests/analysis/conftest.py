@@ -8,9 +8,11 @@ sys.path.insert(0, str(Path(__file__).parent))  # for _synthetic_cases
 import _synthetic_cases as syn  # noqa: E402
 
 from simulator.analysis import campaign, fits  # noqa: E402
+from simulator.analysis.scatter import Floor  # noqa: E402
 
 
-SYNTHETIC_FLOOR = {"mu": 1e-3, "phi": 2e-4}
+SYNTHETIC_FLOOR = Floor(mu=1e-3, phi=2e-4, gamma_dot_rel=float("nan"), sigma_n_rel=float("nan"),
+                        source="synthetic: well below the noise")
 
 
 @pytest.fixture(scope="session")
@@ -29,4 +31,4 @@ def synthetic_fits(synthetic_campaign):
     # 40 resamples: enough for a bootstrap std to ~±11 % (1/sqrt(2·40)), cheap enough (~3 s).
     # The synthetic sem is the exact noise, so the floor only has to keep weights bounded: one
     # well below that noise (the campaign's floor is the run-to-run scatter of real cases).
-    return fits.fit_campaign(synthetic_campaign, n_boot=40, seed=1, sem_floor=SYNTHETIC_FLOOR)
+    return fits.fit_campaign(synthetic_campaign, n_boot=40, seed=1, floor=SYNTHETIC_FLOOR)

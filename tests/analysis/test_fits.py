@@ -75,9 +75,11 @@ def test_another_alpha_v_and_other_constants_are_recovered(tmp_path, alpha_v):
         assert abs(float(f[name]) - true) < 4 * float(f[name + "_err"]), name
 
 
-def test_fixed_alpha_v_is_recorded(synthetic_campaign):
-    f = fits.fit_campaign(synthetic_campaign, alpha_v=2.0, n_boot=0)
-    assert float(f["alpha_v"]) == 2.0 and float(f["alpha_v_err_cov"]) == 0.0
+def test_fixed_alpha_v_is_recorded_as_fixed_without_an_error(synthetic_campaign):
+    f = fits.fit_campaign_or_fixed_alpha(synthetic_campaign, alpha_v=2.0, n_boot=0)
+    assert float(f["alpha_v"]) == 2.0 and np.isnan(float(f["alpha_v_err_cov"]))
+    assert f["alpha_v"].attrs["status"] == "fixed"
+    assert f["alpha_v"].attrs["status_reason"] == "fixed by the campaign config (fit.alpha_v)"
     assert "fixed" in f.attrs["alpha_v_method"]
 
 
@@ -256,7 +258,7 @@ def test_where_mu_is_linear_in_Im_mu_c_alpha_v_and_the_slope_are_still_fitted(tm
     paths = syn.write_campaign(tmp_path, seed=1, alpha_v=1.0, consts=consts)
     ds = campaign.aggregate(paths)
     f = fits.fit_campaign_or_fixed_alpha(ds, n_boot=20)
-    assert "alpha_v_fallback" not in f.attrs
+    assert f["alpha_v"].attrs["status"] == "fitted"
     # 4 sigma: the same bound as test_another_alpha_v_and_other_constants_are_recovered
     for name, true in (("alpha_v", 1.0), ("mu_c", 0.27), ("phi_c", 0.81), ("a", 0.5)):
         assert abs(float(f[name]) - true) < 4 * float(f[name + "_err"]), name

@@ -48,13 +48,17 @@ def test_chain_produces_campaign_fits_and_report(smoke):
 
 def test_rerunning_one_case_touches_only_it_and_its_consumers(smoke):
     root, cfg = smoke
-    status = next((root / "results" / "cases").glob("*/status.json"))
-    proc = snakemake("-n", "--cores", "2", "--configfile", str(cfg), "--forcerun", str(status),
-                     "--quiet", "rules")
-    assert proc.returncode == 0, proc.stderr
-    counts = {line.split()[0]: int(line.split()[1]) for line in proc.stdout.splitlines()
-              if len(line.split()) == 2 and line.split()[1].isdigit()}
-    assert counts == {"simulate": 1, "aggregate": 1, "fit": 1, "report": 1, "all": 1, "total": 5}
+    replicated = set(yaml.safe_load(cfg.read_text())["replicates"]["cases"])
+    for status in sorted((root / "results" / "cases").glob("*/status.json")):
+        proc = snakemake("-n", "--cores", "2", "--configfile", str(cfg), "--forcerun", str(status),
+                         "--quiet", "rules")
+        assert proc.returncode == 0, proc.stderr
+        counts = {line.split()[0]: int(line.split()[1]) for line in proc.stdout.splitlines()
+                  if len(line.split()) == 2 and line.split()[1].isdigit()}
+        # a replicated case also feeds the run-to-run scatter, and through it the fits
+        scatter = {"scatter": 1} if status.parent.name in replicated else {}
+        assert counts == {"simulate": 1, "aggregate": 1, "fit": 1, "report": 1, "all": 1,
+                          **scatter, "total": 5 + len(scatter)}, status.parent.name
 
 
 def test_html_report_renders_the_registered_figures(smoke):

@@ -36,3 +36,18 @@ wildcard_constraints:
 
 def case_dir(case):
     return f"{RESULTS}/cases/{case}"
+
+
+REPLICATE_SEEDS = [int(s) for s in config["replicates"]["seeds"]]
+REPLICATE_CASES = list(config["replicates"]["cases"])
+_unknown = [c for c in REPLICATE_CASES if c not in CASES]
+if _unknown:
+    raise ValueError(f"config key replicates.cases: {_unknown} are not cases of {config['cases']} "
+                     f"(write case keys such as {sorted(CASES)[0]})")
+if SETTINGS["setup"].seed in REPLICATE_SEEDS or len(set(REPLICATE_SEEDS)) != len(REPLICATE_SEEDS):
+    raise ValueError(f"config key replicates.seeds = {REPLICATE_SEEDS} must be distinct and differ "
+                     f"from the campaign's own seed setup.seed = {SETTINGS['setup'].seed}")
+
+
+def replicate_dir(case, seed):
+    return f"{RESULTS}/replicates/{case}/seed{seed}"

@@ -1,6 +1,7 @@
 rule fit:
     input:
-        rules.aggregate.output,
+        campaign=rules.aggregate.output[0],
+        scatter=rules.scatter.output[0],
     output:
         f"{RESULTS}/fits.nc",
     log:

@@ -192,6 +192,23 @@ properties:
         type: integer
         default: 0
         description: random seed of the packing
+  replicates:
+    type: object
+    default: {cases: [], seeds: []}
+    additionalProperties: false
+    description: cases of the table run again from other packings (setup.seed), whose run-to-run
+      scatter the fits add to every case's errors (simulator/analysis/scatter.py)
+    properties:
+      cases:
+        type: array
+        items: {type: string}
+        default: []
+        description: case keys of the table (e.g. eta0.1_gd2.8_s50_r2.5)
+      seeds:
+        type: array
+        items: {type: integer, minimum: 0}
+        default: []
+        description: the seeds of the extra packings (distinct, none equal to setup.seed)
   resources:
     type: object
     default: {}

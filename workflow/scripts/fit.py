@@ -1,6 +1,8 @@
 from simulator.analysis.campaign import open_campaign
 from simulator.analysis.fits import fit_campaign_or_fixed_alpha, write_fits
+from simulator.analysis.scatter import floor, open_scatter
 
-fits = fit_campaign_or_fixed_alpha(open_campaign(snakemake.input[0]), alpha_v=snakemake.params.alpha_v,
-                                   n_boot=snakemake.params.n_boot)
+fits = fit_campaign_or_fixed_alpha(open_campaign(snakemake.input.campaign),
+                                   alpha_v=snakemake.params.alpha_v, n_boot=snakemake.params.n_boot,
+                                   floor=floor(open_scatter(snakemake.input.scatter)))
 write_fits(fits, snakemake.output[0])

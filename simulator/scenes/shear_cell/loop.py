@@ -86,7 +86,7 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=to_stder
     out_dir, t_start = Path(out_dir), time.perf_counter()
     cell = build(case, progress)
     shearing = Shearing(cell)
-    start = measure.health(cell, cell.coupling, cell.state)
+    start = measure.start_record(cell)  # before the first step changes the state in place
     ny, nx = cell.shape
     bar = runner.Progress(case.key, cell.n_samples, unit="strain", emit=progress,
                           unit_per_step=cell.steps_per_sample * shearing.strain_per_step,

@@ -110,6 +110,14 @@ def health(cell: Cell, c: coupled.Coupling, s: coupled.CoupledState,
                 overlap_max_d=float(overlap) / cell.case.physical.d_mean)
 
 
+def start_record(cell: Cell) -> dict:
+    """What the run starts from: the stability records of the built state (:func:`health`) and
+    the control volume's packing fraction when the shear starts (``phi_start``)."""
+    ph, s = cell.case.physical, cell.state
+    cv = granular.control_volume(s.dem, ph.d_mean, cell.case.run.excluded_layers)
+    return dict(health(cell, cell.coupling, s), phi_start=packing.packing_fraction(s.dem.particles, cv))
+
+
 def planned_solid_mach(cell: Cell) -> float:
     """Mach number of the glued wall layers at gamma_dot h/2 (the lattice is planned for
     gamma_dot (h/2 + SOLID_SPEED_MARGIN_D d) at :data:`simulator.units.SOLID_MACH_MAX`)."""

@@ -17,6 +17,7 @@ import numpy as np
 import simulator
 from simulator import io
 from simulator.diagnostics import steady
+from simulator.scenes.shear_cell import plan
 from simulator.scenes.shear_cell.measure import MONITOR, QUANTITIES, monitor_record
 from simulator.scenes.shear_cell.plan import Cell
 from simulator.scenes.shear_cell.settings import Case
@@ -41,11 +42,21 @@ def case_attrs(case: Case) -> dict:
                 d_mean=ph.d_mean, scene="shear_cell", **case.settings_attrs())
 
 
-def steady_dataset(ts: dict, case: Case, costs: dict):
-    """(steady.nc dataset, summary): means, _std, _sem over the steady window, the flags and
-    the run's costs (name -> (value, units, long_name))."""
+def steady_dataset(ts: dict, case: Case, start_state: dict, costs: dict):
+    """(steady.nc dataset, summary): means, _std, _sem over the steady window, the flags, how
+    fast the steady series still drift over it, the start state and the run's costs (name ->
+    (value, units, long_name))."""
     start, is_steady = steady_rule(case).averaging_start(ts)
-    extra = {**steady.window_flags(ts, start, is_steady), **costs}
+    target = plan.start_phi(case)
+    extra = {**steady.window_flags(ts, start, is_steady),
+             **steady.window_drifts(ts, {k: QUANTITIES[k] for k in STEADY_SERIES}, start),
+             "end_strain": (float(ts["strain"][-1]), "1", "strain sheared (the last sample)"),
+             "phi_start": (start_state["phi_start"], "1", "packing fraction of the control "
+                           "volume when the shear starts"),
+             "phi_start_target": (np.nan if target is None else target, "1", "packing fraction "
+                                  "the start was stretched to (eq. 3 with the set-up's start "
+                                  "constants; NaN for the compacted start)"),
+             **costs}
     stats = steady.window_statistics(ts, QUANTITIES, start)
     return io.statistics_dataset(stats, QUANTITIES, extra, case_attrs(case))
 
@@ -63,7 +74,7 @@ def write_results(cell: Cell, start: dict, rows: tuple, lbm_steps: int, wall_s: 
                            "DEM steps taken (compaction included)"),
              "mlups": (nx * ny * lbm_steps / shear_wall_s / 1e6, "1",
                        "million lattice-node updates per second while shearing")}
-    steady_ds, summary = steady_dataset(ts, case, costs)
+    steady_ds, summary = steady_dataset(ts, case, start, costs)
     t_ds = io.series_dataset(ts, QUANTITIES, case_attrs(case), "imposed shear strain gamma_dot t")
     io.add_profile(t_ds, ts["profile_u"], "mean x-velocity of the free grains per slice")
     io.add_series(t_ds, ts, MONITOR)
