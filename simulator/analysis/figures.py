@@ -23,7 +23,9 @@ import xarray as xr  # noqa: E402
 from simulator import rheology  # noqa: E402
 from simulator.io import write_text  # noqa: E402
 from .campaign import failures_table  # noqa: E402
+from .fitting import quasi_steady  # noqa: E402
 from .paper import PAPER, compare_with_paper, verdict  # noqa: E402
+from .scatter import Floor  # noqa: E402
 
 MARKERS = "osD^v<>pPX*h"
 
@@ -227,20 +229,43 @@ def constants_table(fits: xr.Dataset, path) -> Path:
     return write_text(_csv(rows + rms, cols), path)
 
 
-def cost_table(campaign: xr.Dataset, path) -> Path:
+def cost_table(campaign: xr.Dataset, path, fits: xr.Dataset | None = None) -> Path:
     """CSV: per-case control parameters, run costs (wall time, LBM and DEM steps) and the state
     the case ended in: steady or not (and where its window starts), homogeneous or not, the
-    load on the skeleton sigma_n and the pore pressure (a draining viscous packing: sigma_n >
-    sigma_s, pore pressure < 0). Columns a campaign lacks are NaN."""
+    load on the skeleton against the confinement (sigma_n / sigma_s) and the pore pressure (a
+    draining viscous packing: sigma_n away from sigma_s, pore pressure away from 0), the start
+    (the campaign's ``setup_start`` and the packing fraction the shear started from) and how
+    fast Phi and sigma_n still drift per unit strain over the averaging window, and whether
+    that drift is below the run-to-run scatter the fits used (``quasi_steady``). Columns a
+    campaign lacks are NaN."""
     cols = ["case", "group", "eta_f", "gamma_dot_imposed", "sigma_s", "density_ratio",
-            "wall_time", "lbm_steps", "dem_steps", "steady", "steady_start_strain",
-            "homogeneous", "sigma_n", "pore_pressure"]
+            "wall_time", "lbm_steps", "dem_steps", "end_strain", "steady", "steady_start_strain",
+            "homogeneous", "sigma_n", "sigma_n_over_sigma_s", "pore_pressure", "start",
+            "phi_start", "phi_start_target", "phi", "phi_drift", "sigma_n_rel_drift",
+            "quasi_steady"]
+    derived = {"sigma_n_over_sigma_s": ("sigma_n", "sigma_s"), "sigma_n_rel_drift": ("sigma_n_drift", "sigma_n")}
+    units = {k: campaign[k].attrs.get("units", "") for k in cols if k in campaign}
+    units.update(sigma_n_over_sigma_s="1", sigma_n_rel_drift="1")
+    start = str(campaign.attrs.get("setup_start", "per case: see settings_differing"))
+    floor = Floor.from_attrs(fits.attrs if fits is not None else {})
+    drifting = quasi_steady(campaign, floor).astype(float)
     rows = []
     for i in range(campaign.sizes.get("case", 0)):
         row = campaign.isel(case=i)
-        rows.append({k: (str(row[k].values) if k in ("case", "group") else
-                         float(row[k]) if k in row else np.nan) for k in cols})
-    units = {k: campaign[k].attrs.get("units", "") for k in cols if k in campaign}
+        out = {}
+        for k in cols:
+            if k in ("case", "group"):
+                out[k] = str(row[k].values)
+            elif k == "start":
+                out[k] = start
+            elif k == "quasi_steady":
+                out[k] = drifting[i]
+            elif k in derived:
+                a, b = derived[k]
+                out[k] = float(row[a]) / float(row[b]) if a in row and b in row else np.nan
+            else:
+                out[k] = float(row[k]) if k in row else np.nan
+        rows.append(out)
     header = [f"{k} [{units[k]}]" if units.get(k) else k for k in cols]
     text = _csv(rows, cols)
     return write_text(",".join(header) + "\n" + text.split("\n", 1)[1], path)

@@ -51,12 +51,15 @@ FITTED, FIXED, NOT_FITTED = "fitted", "fixed", "not fitted"
 
 def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int = 200,
                  seed: int = 0, floor: Floor | None = None,
-                 fixed_because: str = "fixed by the caller") -> xr.Dataset:
+                 fixed_because: str = "fixed by the caller",
+                 accept_quasi_steady: bool = False) -> xr.Dataset:
     """The whole pipeline of this module's docstring -> the fits Dataset (``fits.nc``).
 
     ``alpha_v=None`` determines αv from the data; a number holds it fixed (status ``fixed``,
     ``fixed_because`` its reason, no error). ``floor``: the run-to-run scatter added to each
-    case's errors (None: none, the block sems alone).
+    case's errors (None: none, the block sems alone). ``accept_quasi_steady``: fit the cases
+    that are not steady but drift by less than that scatter too
+    (:func:`simulator.analysis.fitting.quasi_steady`).
     Layout: one 0-d variable per constant ``name`` with ``name_err`` (the larger of the
     covariance and bootstrap errors), ``name_err_cov``, ``name_err_boot``, ``name_paper``,
     ``name_paper_err``; ``collapse_rms_{Im,I,Iv}_{mu,phi}`` and ``collapse_redchi2_...``;
@@ -64,7 +67,7 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
     the campaign's settings attributes (``<kind>_<key>``).
     """
     floor = Floor.none("no run-to-run scatter given") if floor is None else floor
-    cases, excluded = select_cases(campaign, floor)
+    cases, excluded = select_cases(campaign, floor, accept_quasi_steady)
     if alpha_v is None:
         av = determine_alpha_v(cases)
         av_value, method = av.value, "minimum of the joint chi2 of eqs. (2), (3) over alpha_v"
@@ -177,6 +180,7 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
         run_to_run_mu=floor.mu, run_to_run_phi=floor.phi,
         run_to_run_gamma_dot_rel=floor.gamma_dot_rel, run_to_run_sigma_n_rel=floor.sigma_n_rel,
         run_to_run_source=floor.source,
+        cases_accepted="steady or quasi-steady" if accept_quasi_steady else "steady",
         error_convention="_err = max(_err_cov, _err_boot); covariance Birge-scaled by max(1, chi2/dof) "
                          "and combined with the shift across the alpha_v interval",
     )
@@ -224,22 +228,23 @@ def open_fits(path: str | os.PathLike) -> xr.Dataset:
 
 
 def fit_campaign_or_fixed_alpha(campaign: xr.Dataset, alpha_v: float | None = None,
-                                n_boot: int = 200, seed: int = 0,
-                                floor: Floor | None = None) -> xr.Dataset:
+                                n_boot: int = 200, seed: int = 0, floor: Floor | None = None,
+                                accept_quasi_steady: bool = False) -> xr.Dataset:
     """:func:`fit_campaign` with αv fitted, or fixed where the config gives it; where the data
     cannot fit αv (e.g. a campaign without viscous cases), the other constants at the paper's
     αv, with αv's status ``fixed`` and the reason it could not be fitted (never as if fitted).
     If even that fails, the returned Dataset holds only the reason (attribute ``fit_error``)."""
+    common = dict(n_boot=n_boot, seed=seed, floor=floor, accept_quasi_steady=accept_quasi_steady)
     if alpha_v is not None:
-        return fit_campaign(campaign, alpha_v=float(alpha_v), n_boot=n_boot, seed=seed,
-                            floor=floor, fixed_because="fixed by the campaign config (fit.alpha_v)")
+        return fit_campaign(campaign, alpha_v=float(alpha_v),
+                            fixed_because="fixed by the campaign config (fit.alpha_v)", **common)
     try:
-        return fit_campaign(campaign, n_boot=n_boot, seed=seed, floor=floor)
+        return fit_campaign(campaign, **common)
     except FitError as err:
         first = err
     paper = PAPER["alpha_v"][0]
     try:
-        return fit_campaign(campaign, alpha_v=paper, n_boot=n_boot, seed=seed, floor=floor,
+        return fit_campaign(campaign, alpha_v=paper, **common,
                             fixed_because=f"not fitted ({first}); held at the paper's {paper:g}")
     except FitError as err:
         # Nothing can be fitted (too few or too noisy cases): record why, for the report.

@@ -57,7 +57,27 @@ class Cases:
         return Im, 0.5 * Im * np.hypot(k * self.rel_err_gamma_dot, self.rel_err_sigma_n)
 
 
-def select_cases(campaign: xr.Dataset, floor: Floor) -> tuple[Cases, list[str]]:
+def quasi_steady(campaign: xr.Dataset, floor: Floor) -> np.ndarray:
+    """Per case: whether its state still moved over its averaging window by less than the
+    run-to-run scatter of a case, for Phi, mu and (relative) sigma_n: drift x window strain <
+    scatter. A case that is not steady but quasi-steady drains (or compacts) so slowly that
+    another packing of it would land further away than its own drift takes it; False where
+    the drifts or the scatter were not measured."""
+    n = campaign.sizes.get("case", 0)
+    needed = ("phi_drift", "mu_drift", "sigma_n_drift", "end_strain", "steady_start_strain")
+    if not n or any(k not in campaign for k in needed):
+        return np.zeros(n, dtype=bool)
+    span = campaign["end_strain"].values - campaign["steady_start_strain"].values
+    moved = {"phi": np.abs(campaign["phi_drift"].values) * span,
+             "mu": np.abs(campaign["mu_drift"].values) * span,
+             "sigma_n": np.abs(campaign["sigma_n_drift"].values / campaign["sigma_n"].values) * span}
+    bound = {"phi": floor.phi, "mu": floor.mu, "sigma_n": floor.sigma_n_rel}
+    with np.errstate(invalid="ignore"):
+        return np.logical_and.reduce([moved[q] < bound[q] for q in moved])
+
+
+def select_cases(campaign: xr.Dataset, floor: Floor,
+                 accept_quasi_steady: bool = False) -> tuple[Cases, list[str]]:
     """The cases to fit with their errors, and the reasons others were left out.
 
     Excluded: cases flagged ``steady == 0`` (no steady window within the case's ``max_strain``:
@@ -65,6 +85,8 @@ def select_cases(campaign: xr.Dataset, floor: Floor) -> tuple[Cases, list[str]]:
     not a point of the steady rheology), cases flagged ``homogeneous == 0`` (the paper's
     averages assume a homogeneous shear band in the control volume), cases with non-finite
     or non-positive γ̇, σn, Φ, μ and cases whose sem of one of them is not finite.
+
+    With ``accept_quasi_steady``, a case that is not steady but :func:`quasi_steady` is kept.
 
     Errors: each case's block sem with the run-to-run scatter ``floor`` in quadrature (a
     packing's time average is known better than where another packing of the same case would
@@ -75,9 +97,12 @@ def select_cases(campaign: xr.Dataset, floor: Floor) -> tuple[Cases, list[str]]:
     keep = np.ones(n, dtype=bool)
     excluded: list[str] = []
     ids = campaign["case"].values.astype(str) if n else np.array([], dtype=str)
+    drifting = quasi_steady(campaign, floor) if accept_quasi_steady else np.zeros(n, dtype=bool)
     for flag, reason in (("steady", "not steady"), ("homogeneous", "not homogeneous")):
         if flag in campaign:
             bad = keep & (campaign[flag].values == 0)
+            if flag == "steady":
+                bad &= ~drifting
             excluded += [f"{c}: {reason}" for c in ids[bad]]
             keep &= ~bad
     for name in ("gamma_dot", "sigma_n", "phi", "mu", "eta_f", "rho_s", "d_mean"):

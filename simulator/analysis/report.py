@@ -9,6 +9,7 @@ from functools import partial
 
 from simulator.analysis import figures
 from simulator.analysis.campaign import open_campaign
+from simulator.analysis.captions import write_captions
 from simulator.analysis.fits import open_fits
 
 FIGURES = {
@@ -20,9 +21,14 @@ FIGURES = {
 }
 
 
-def write_report(campaign_path, fits_path, outputs: dict) -> None:
-    """Write every file named in ``outputs`` (name -> path): figures and the three tables."""
+def write_report(campaign_path, fits_path, outputs: dict, captions: dict | None = None,
+                 templates: dict | None = None) -> None:
+    """Write every file named in ``outputs`` (name -> path): figures and the three tables; and
+    each caption of ``captions`` (name -> path) filled from its template (name -> path) with
+    this run's values (:mod:`simulator.analysis.captions`)."""
     campaign, fits = open_campaign(campaign_path), open_fits(fits_path)
+    if captions:
+        write_captions(templates or {}, captions, campaign, fits)
     reason = fits.attrs.get("fit_error")
     if reason:  # the fits failed: show the data and say why, in place of every fitted output
         writers = {name: partial(figures.unfitted_figure, campaign, reason) for name in FIGURES}
@@ -30,7 +36,7 @@ def write_report(campaign_path, fits_path, outputs: dict) -> None:
     else:
         writers = {name: partial(fig, campaign, fits) for name, fig in FIGURES.items()}
         writers["constants"] = partial(figures.constants_table, fits)
-    writers |= {"cost": partial(figures.cost_table, campaign),
+    writers |= {"cost": partial(figures.cost_table, campaign, fits=fits),
                 "failures": partial(figures.failures_csv, campaign)}
     unknown = sorted(set(outputs) - set(writers))
     if unknown:

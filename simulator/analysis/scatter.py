@@ -41,6 +41,15 @@ class Floor:
     source: str
 
     @classmethod
+    def from_attrs(cls, attrs: dict) -> "Floor":
+        """The floor a fits.nc was fitted with (its ``run_to_run_*`` attributes)."""
+        if "run_to_run_mu" not in attrs:
+            return cls.none("the fits record none")
+        return cls(*(float(attrs[f"run_to_run_{k}"]) for k in ("mu", "phi", "gamma_dot_rel",
+                                                               "sigma_n_rel")),
+                   str(attrs.get("run_to_run_source", "")))
+
+    @classmethod
     def none(cls, why: str) -> "Floor":
         nan = float("nan")
         return cls(nan, nan, nan, nan, f"none: {why}; the errors are block sems alone")

@@ -17,6 +17,13 @@ Error estimate, per (case, size, averaging) and quantity q in {mu, phi, Im}:
   e(h) = q(h) - q0. Otherwise the finest level is the reference and ``order`` is NaN.
 - ``resolved`` = |e| > 2 s: the discretisation error is visible above the noise.
 
+The statistical band includes, where the campaign measured it, the run-to-run scatter of a
+case (:mod:`simulator.analysis.scatter`): each level is one packing, and packings of one case
+scatter by several block sems, so without it the band understates the noise and a
+one-packing difference reads as a resolution error. Only steady runs are compared (a run still
+draining is a transient, not the level's value); the others stay in the table, flagged
+``unsteady``.
+
 Im = sqrt(I^2 + 2 Iv) uses alpha_v = 2 (paper) and the measured I, Iv of each run.
 """
 from __future__ import annotations
@@ -136,10 +143,27 @@ def richardson(h, q, sem, z: float = Z_RESOLVED) -> tuple[float, float]:
     return p, q1 - d21 * h1**p / (h2**p - h1**p)
 
 
-def assess(table: pd.DataFrame) -> pd.DataFrame:
+def scatter_of(row, q: str, floor) -> float:
+    """The run-to-run scatter of quantity q of one run (0 where none was measured)."""
+    if floor is None:
+        return 0.0
+    value = {"mu": floor.mu, "phi": floor.phi,
+             # Im^2 = I^2 + alpha_v Iv: relative error between that of gamma_dot and half sigma_n's
+             "Im": row["Im"] * math.hypot(floor.gamma_dot_rel, 0.5 * floor.sigma_n_rel)}[q]
+    return value if math.isfinite(value) else 0.0
+
+
+def assess(table: pd.DataFrame, floor=None) -> pd.DataFrame:
     """Adds, per quantity, ``{q}_reference``, ``{q}_order``, ``{q}_error``, ``{q}_band`` and
-    ``{q}_resolved`` (see the module docstring) to the rows that ran."""
+    ``{q}_resolved`` (see the module docstring) to the steady rows that ran; ``floor``: the
+    campaign's run-to-run scatter (:class:`simulator.analysis.scatter.Floor`, None: none)."""
+    table = table.copy()
+    if "steady" in table:
+        table.loc[(table["status"] == "ok") & (table["steady"] == 0), "status"] = "unsteady"
     ok = table[table["status"] == "ok"].copy()
+    for q in QUANTITIES:  # each run is one packing: its error is its sem and the scatter
+        ok[q + "_sem"] = [math.hypot(r[q + "_sem"], scatter_of(r, q, floor))
+                          for _, r in ok.iterrows()]
     parts = []
     for _, g in ok.groupby(["case", "size", "averaging"]):
         g = g.sort_values("h").copy()
@@ -158,18 +182,34 @@ def assess(table: pd.DataFrame) -> pd.DataFrame:
     return pd.concat([assessed, table[table["status"] != "ok"]], ignore_index=True)
 
 
-def cheapest_unresolved(assessed: pd.DataFrame, averaging: str = "long") -> pd.DataFrame:
+def cheapest_unresolved(assessed: pd.DataFrame, default_d_over_dx: float,
+                        averaging: str = "long") -> pd.DataFrame:
     """Per (case, size): the cheapest d/dx whose mu, phi and Im errors all lie within
-    ``Z_RESOLVED`` statistical bands of the reference, with its wall time."""
+    ``Z_RESOLVED`` statistical bands of the reference, with its wall time, beside the
+    campaign's default d/dx, its wall time, whether the default is within the bands too, and
+    a note saying why the default does or does not follow the study."""
     rows = []
     ok = assessed[(assessed["status"] == "ok") & (assessed["averaging"] == averaging)]
     for (case, size), g in ok.groupby(["case", "size"]):
-        fine = g[[bool((g.loc[i, [q + "_resolved" for q in QUANTITIES]] == 0).all())
-                  for i in g.index]]
-        if fine.empty:
-            rows.append(dict(case=case, size=size, d_over_dx=math.nan, wall_time_s=math.nan))
+        within = g[[bool((g.loc[i, [q + "_resolved" for q in QUANTITIES]] == 0).all())
+                    for i in g.index]]
+        at_default = g[g["d_over_dx"] == default_d_over_dx]
+        default_ok = bool(len(at_default)) and at_default.index[0] in within.index
+        row = dict(case=case, size=size, d_over_dx=math.nan, wall_time_s=math.nan,
+                   default_d_over_dx=default_d_over_dx,
+                   default_wall_time_s=float(at_default["wall_time_s"].iloc[0]) if len(at_default) else math.nan,
+                   default_within=int(default_ok))
+        if not within.empty:
+            best = within.sort_values("wall_time_s").iloc[0]
+            row.update(d_over_dx=best["d_over_dx"], wall_time_s=best["wall_time_s"])
+        if not len(at_default):
+            row["note"] = "the default d/dx was not run (or not steady) in this study"
+        elif default_ok:
+            row["note"] = ("the default is within the statistical bands of the reference"
+                           + ("" if best["d_over_dx"] == default_d_over_dx else
+                              "; a cheaper level is too"))
         else:
-            best = fine.sort_values("wall_time_s").iloc[0]
-            rows.append(dict(case=case, size=size, d_over_dx=best["d_over_dx"],
-                             wall_time_s=best["wall_time_s"]))
+            row["note"] = ("the default is outside the bands here: its resolution error shows "
+                           "above the noise of this one-packing comparison")
+        rows.append(row)
     return pd.DataFrame(rows)

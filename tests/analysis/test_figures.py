@@ -1,9 +1,12 @@
-"""The report's figures and tables are written (one non-empty file per function)."""
+"""The report's figures and tables: each file is written, and each figure draws the run's data."""
 
 import csv
 
+import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 
+from simulator import rheology
 from simulator.analysis import campaign, figures
 
 FIGURES = [figures.fig2_control_parameters, figures.fig3_collapse, figures.fig4_viscosities,
@@ -47,3 +50,63 @@ def test_cost_and_failure_tables(tmp_path, synthetic_paths):
     fail = figures.failures_csv(ds, tmp_path / "failures.csv")
     rows = list(csv.DictReader(fail.open()))
     assert rows == [{"case": "c9", "status": "refused", "message": "Mach 0.2 above 0.1"}]
+
+
+def drawn(monkeypatch, fig, campaign_ds, fits_ds):
+    """The figure ``fig`` draws, kept open instead of saved."""
+    kept = []
+    monkeypatch.setattr(figures, "_save", lambda f, path: kept.append(f) or path)
+    fig(campaign_ds, fits_ds, "unused.png")
+    return kept[0]
+
+
+def points(ax) -> set[tuple[float, float]]:
+    """The (x, y) of every marker drawn on ``ax`` (data points, not the curves), rounded."""
+    out = set()
+    for line in ax.get_lines():
+        if line.get_marker() in (None, "None", "", " ") or line.get_linestyle() not in ("None", "", " "):
+            continue
+        out |= {(round(float(x), 12), round(float(y), 12)) for x, y in zip(*line.get_data())}
+    return out
+
+
+def expected(x, y) -> set[tuple[float, float]]:
+    return {(round(float(a), 12), round(float(b), 12)) for a, b in zip(x, y)}
+
+
+def test_every_figure_draws_the_runs_data(monkeypatch, synthetic_campaign, synthetic_fits):
+    """The markers of Figs. 2-6 are exactly the fitted cases' values in campaign.nc, against
+    the per-case I, Iv, Im of fits.nc: a figure that drew another column (a _std, a stale
+    file, the wrong case set) fails here."""
+    c = synthetic_campaign.sel(case=synthetic_fits["case"].values)
+    f = synthetic_fits
+    cases = {
+        figures.fig2_control_parameters: [(f["I"], c["mu"]), (f["Iv"], c["mu"]),
+                                          (f["I"], c["phi"]), (f["Iv"], c["phi"])],
+        figures.fig3_collapse: [(f["Im"], c["mu"]), (f["Im"], c["phi"])],
+        figures.fig4_viscosities: [(c["phi"], f["cn"]), (c["phi"], f["ct"])],
+        figures.fig5_anisotropies: [(f["Im"], c["mu"])],
+        figures.fig6_coordination: [(f["Im"], c["Z"])],
+    }
+    for fig, panels in cases.items():
+        figure = drawn(monkeypatch, fig, synthetic_campaign, synthetic_fits)
+        axes = figure.get_axes()
+        for k, (x, y) in enumerate(panels):
+            assert expected(x.values, y.values) <= points(axes[k]), (fig.__name__, k)
+        plt.close(figure)
+    # eq. (8) beside mu in Fig. 5, from the anisotropies of the same cases
+    figure = drawn(monkeypatch, figures.fig5_anisotropies, synthetic_campaign, synthetic_fits)
+    eq8 = rheology.mu_from_anisotropies(c["a_c"].values, c["a_n"].values, c["a_t"].values)
+    assert expected(f["Im"].values, eq8) <= points(figure.get_axes()[0])
+    plt.close(figure)
+
+
+def test_the_fitted_curve_of_fig3_is_eq2_with_the_fitted_constants(monkeypatch, synthetic_campaign,
+                                                                    synthetic_fits):
+    figure = drawn(monkeypatch, figures.fig3_collapse, synthetic_campaign, synthetic_fits)
+    fit_line = next(line for line in figure.get_axes()[0].get_lines()
+                    if line.get_label().startswith("fit"))
+    x, y = fit_line.get_data()
+    consts = [float(synthetic_fits[n]) for n in ("mu_c", "delta_mu", "b")]
+    np.testing.assert_allclose(y, rheology.mu_of_Im(np.asarray(x), *consts), rtol=1e-12)
+    plt.close(figure)

@@ -1,4 +1,5 @@
-"""Dry plane shear scene: YAML validation, outputs and their data contract, a short shear."""
+"""Dry plane shear scene: YAML validation, outputs and their data contract, and a short shear
+whose values are checked against the slow study (tests/scenes/test_dry_shear_study.py)."""
 import json
 
 import numpy as np
@@ -11,8 +12,16 @@ from simulator.scenes import dry_shear
 from simulator.scenes import load_scene
 from simulator.scenes.interface import silent
 
-SMALL = dict(n_grains=150, length_x_d=10.0, inertial_number=0.05, strain=0.6,
+#: A cell half the slow study's (200 grains, 10 d long) at I = 1e-2, where the start-up lasts
+#: ~0.1 strain (the study's STRAIN comment), sheared 2 strains: about 10 s on one core.
+SMALL = dict(n_grains=200, length_x_d=10.0, inertial_number=0.01, strain=2.0,
              sample_strain=0.01, stiffness_ratio=1000.0)
+#: The slow study's row at the same target I (400 grains, 3 strains; measured I 8.0e-3):
+#: mu 0.2719 +- 0.0060, Phi 0.8145 +- 0.0008 (block sems).
+STUDY_MU, STUDY_MU_SEM, STUDY_PHI, STUDY_PHI_SEM = 0.2719, 0.0060, 0.8145, 0.0008
+#: The SMALL cell over five packings (seeds 0-4): mu 0.283 +- 0.008, Phi 0.814 +- 0.003 (mean
+#: +- std); its run-to-run std is what one packing of it can be expected to scatter by.
+SMALL_MU_STD, SMALL_PHI_STD = 0.008, 0.003
 
 
 def _yaml(tmp_path, text):
@@ -44,7 +53,7 @@ def test_scene_file_loads_into_config(tmp_path):
 
 
 def test_thin_cell_refused():
-    cfg = dry_shear.Config(**{**SMALL, "n_grains": 60})
+    cfg = dry_shear.Config(**{**SMALL, "n_grains": 60, "strain": 0.5})
     with pytest.raises(ValueError, match="thinner than the exclusion layers"):
         dry_shear.run(cfg, "/nonexistent-never-written", progress=silent)
 
@@ -72,25 +81,21 @@ def test_outputs_follow_the_data_contract(short_run):
     assert json.loads((out / "run.json").read_text())["case_hash"] == record["case_hash"]
 
 
-def test_short_shear_is_physical(short_run):
+def test_short_shear_carries_the_load_and_matches_the_slow_study(short_run):
     out, record = short_run
-    with xr.open_dataset(out / "timeseries.nc") as ts:
-        # the top wall is in equilibrium on average: it carries sigma_s (5 %: wall inertia and
-        # fluctuations over 0.6 strain); the contact stress in the volume carries it too (10 %:
-        # a 150-grain cell, kinetic stress and wall-layer effects at I ~ 0.05)
-        assert float(ts["sigma_n_wall"].mean()) == pytest.approx(100.0, rel=0.05)
-        assert float(ts["sigma_n"].mean()) == pytest.approx(100.0, rel=0.1)
-        # the shear stress the wall transmits is the one measured inside (momentum balance);
-        # 35 %: in this 150-grain cell, 0.3-strain window means of sigma_t scatter by +-25 %
-        # (measured) and the start-up accelerates the packing; the slow study checks it tightly
-        assert float(ts["sigma_t"].mean()) == pytest.approx(float(ts["sigma_t_wall"].mean()),
-                                                            rel=0.35)
-        mu = float(ts["mu"].mean())
-        phi = float(ts["phi"].mean())
-    # broad physical bounds for sheared frictional disks (the slow study tests the values)
-    assert 0.15 < mu < 0.6
-    assert 0.74 < phi < 0.86
-    assert record["summary"]["gamma_dot"] > 0
+    summary = record["summary"]
+    # Momentum balance over the steady window: the wall carries sigma_s, and the shear stress it
+    # transmits is the one measured inside. Over five packings sigma_n_wall / sigma_s was
+    # 0.999-1.005 and sigma_t / sigma_t_wall 0.947-0.997: bounds 2 % and 10 %.
+    assert summary["sigma_n_wall"] == pytest.approx(100.0, rel=0.02)
+    assert summary["sigma_t"] / summary["sigma_t_wall"] == pytest.approx(1.0, abs=0.10)
+    assert summary["steady"] == 1 and summary["homogeneous"] == 1 and summary["gamma_dot"] > 0
+    # The values: the slow study's at the same I, within 3 combined sigmas of one packing's
+    # run-to-run std and the study's sem (the half-size cell adds no offset beyond them: its
+    # five-packing mean lies 0.011 above the study in mu and 0.0005 below in Phi).
+    assert abs(summary["mu"] - STUDY_MU) < 3 * np.hypot(SMALL_MU_STD, STUDY_MU_SEM)
+    assert abs(summary["phi"] - STUDY_PHI) < 3 * np.hypot(SMALL_PHI_STD, STUDY_PHI_SEM)
+    assert 5e-3 < summary["I"] < 1.5e-2  # the imposed 1e-2, as the study measures its own
 
 
 def test_cli_run_reports_bad_key(tmp_path, capsys):

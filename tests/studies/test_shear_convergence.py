@@ -57,8 +57,24 @@ def test_assess_and_cheapest_pick_the_first_level_within_the_noise():
     assert a.loc[a.d_over_dx == 6, "mu_resolved"].item() == 1
     assert a.loc[a.d_over_dx == 8, "mu_resolved"].item() == 0
     assert a["mu_order"].isna().all()  # not resolved at the fine end: no Richardson
-    best = sc.cheapest_unresolved(a)
+    best = sc.cheapest_unresolved(a, default_d_over_dx=8.0)
     assert best.d_over_dx.item() == 8 and best.wall_time_s.item() == 2.0
+    assert best.default_within.item() == 1 and "within" in best.note.item()
+    coarse = sc.cheapest_unresolved(a, default_d_over_dx=6.0)
+    assert coarse.default_within.item() == 0 and "outside" in coarse.note.item()
+
+
+def test_the_run_to_run_scatter_widens_the_band_and_unsteady_runs_are_left_out():
+    """mu off by 0.05 at d/dx = 6 is resolved against block sems of 0.01, but not against a
+    measured run-to-run scatter of 0.04 (band ~0.06 at 2 bands); a run flagged unsteady is
+    kept in the table as such and not compared."""
+    from simulator.analysis.scatter import Floor
+    t = _table(mu=[0.35, 0.305, 0.30, 0.30], sem=[0.01] * 4, wall=[1.0, 2.0, 8.0, 20.0])
+    t["steady"] = [1, 1, 0, 1]
+    a = sc.assess(t, Floor(mu=0.04, phi=0.004, gamma_dot_rel=0.02, sigma_n_rel=0.02, source="test"))
+    assert set(a.loc[a.d_over_dx == 12, "status"]) == {"unsteady"}
+    assert a.loc[(a.d_over_dx == 6) & (a.status == "ok"), "mu_resolved"].item() == 0
+    assert a.loc[(a.d_over_dx == 6) & (a.status == "ok"), "mu_band"].item() > 0.05
 
 
 def _fake_run(folder, strain, mu, start):

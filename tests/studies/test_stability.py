@@ -39,10 +39,8 @@ def changed(sc: st.StabilityCase, **settings) -> st.StabilityCase:
 #: the smoke cell (gap of one node: gap_d = 1/6 at d/dx = 6; the window's Mach bound)
 TINY = {"n_grains": 60, "length_x_d": 8.0, "d_over_dx": 6.0, "gap_d": 1 / 6, "mach_max": 0.1,
         "averaging_strain": 0.5, "transient_strain": 0.1, "ramp_strain": 0.2, "max_strain": 0.8}
-#: From the dry-compacted column: over its 0.8 strains the column stretched to eq. (3)'s Phi
-#: (the default start) is still rearranging (Phi 0.806 -> 0.775), and its power balance reads
-#: 1.62 against 1.004 from the compacted one, while the bound below tests a steady balance.
-OK = st.StabilityCase("tiny", "the smoke cell", settings=by_kind(**TINY, start="compacted"))
+#: The smoke cell from the default start (the column stretched to eq. (3)'s Phi).
+OK = st.StabilityCase("tiny", "the smoke cell", settings=by_kind(**TINY))
 REFUSED = st.StabilityCase("tiny_water", "water at 5.6 s-1 on a coarse lattice",
                            physical=st.WATER_FAST, settings=by_kind(**TINY))
 
@@ -91,7 +89,14 @@ def test_table_rows_of_a_run_and_a_refusal(tiny_rows, tmp_path):
     assert abs(ok["mass_drift"]) < 1e-9 and ok["mass_drift_max"] < 1e-9  # restore_mass: round-off
     assert 0 < ok["overlap_max_d"] < 0.05 and 0 < ok["mach_grain_max"] < units.SOLID_MACH_MAX
     assert 0 < ok["mach_fluid_max"] < units.MACH_MAX and 0 < ok["rho_dev_max"] < 0.1
-    assert 0.3 < ok["energy_balance"] < 1.5 and ok["time_per_strain"] > 0
+    # The power balance E is the row's own: dissipation over injection from its summary. Its
+    # value is not bounded here: over 0.8 strain the cell is not steady, and over five packings
+    # (seeds 0-4) E ranged 0.46-1.62 from this start and 0.21-2.10 from the compacted column,
+    # so a bound would be a guess; its physics is tested where it is exact
+    # (test_energy_balance_is_one_for_a_homogeneous_steady_shear).
+    summary = json.loads((root / "ok" / "run.json").read_text())["summary"]
+    assert ok["energy_balance"] == st.energy_balance(summary, 1.0) and np.isfinite(ok["energy_balance"])
+    assert ok["time_per_strain"] > 0
     # the records come from the run's own files
     record = json.loads((root / "ok" / "run.json").read_text())
     assert record["monitor"]["mach_grain_max"] == ok["mach_grain_max"]

@@ -1,4 +1,6 @@
 # Configuration, case table and the helpers the rules share. Physics lives in simulator/.
+import os
+
 import yaml
 from snakemake.utils import validate
 
@@ -51,3 +53,9 @@ if SETTINGS["setup"].seed in REPLICATE_SEEDS or len(set(REPLICATE_SEEDS)) != len
 
 def replicate_dir(case, seed):
     return f"{RESULTS}/replicates/{case}/seed{seed}"
+
+
+def caption(name):
+    """The caption of report item ``name`` that the report rule fills from its template
+    workflow/report/<name>.rst (absolute: Snakemake looks beside the rule file otherwise)."""
+    return os.path.abspath(f"{RESULTS}/report/captions/{name}.rst")

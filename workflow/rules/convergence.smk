@@ -65,6 +65,7 @@ rule convergence_fluid:
 rule convergence_report:
     input:
         fluid=rules.convergence_fluid.output[0],
+        scatter=rules.scatter.output[0],
         statuses=expand(f"{CONVERGENCE_DIR}/cases/{{variant}}/status.json",
                         variant=sorted(CONVERGENCE_VARIANTS)),
     output:
@@ -79,6 +80,7 @@ rule convergence_report:
     params:
         dirs={v: f"{CONVERGENCE_DIR}/cases/{v}" for v in CONVERGENCE_VARIANTS},
         spec=CONVERGENCE,
+        default_d_over_dx=SETTINGS["resolution"].d_over_dx,
     log:
         f"{RESULTS}/logs/convergence_report.log",
     localrule: True

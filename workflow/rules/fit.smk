@@ -9,6 +9,7 @@ rule fit:
     params:
         n_boot=config["fit"]["n_boot"],
         alpha_v=config["fit"]["alpha_v"],
+        accept_quasi_steady=config["fit"].get("accept_quasi_steady", False),
     localrule: True
     conda:
         "../envs/simulator.yaml"

@@ -12,17 +12,20 @@ rule report:
     input:
         campaign=rules.aggregate.output[0],
         fits=rules.fit.output[0],
+        # the caption templates: an edited one refills its caption
+        **{f"template_{name}": f"{workflow.basedir}/workflow/report/{name}.rst"
+           for name in [*FIGURES, *TABLES]},
     output:
         **{
-            name: report(f"{RESULTS}/report/{name}.png", caption=f"../report/{name}.rst",
+            name: report(f"{RESULTS}/report/{name}.png", caption=caption(name),
                          category="Rheology", subcategory=title)
             for name, title in FIGURES.items()
         },
         **{
-            name: report(f"{RESULTS}/report/{name}.csv", caption=f"../report/{name}.rst",
-                         category="Tables")
+            name: report(f"{RESULTS}/report/{name}.csv", caption=caption(name), category="Tables")
             for name in TABLES
         },
+        **{f"caption_{name}": f"{RESULTS}/report/captions/{name}.rst" for name in [*FIGURES, *TABLES]},
     log:
         f"{RESULTS}/logs/report.log",
     localrule: True

@@ -248,3 +248,8 @@ properties:
         - 'null'
         default: null
         description: 'null: determine alpha_v from the data; a number: hold it fixed'
+      accept_quasi_steady:
+        type: boolean
+        default: false
+        description: also fit the cases that are not steady but whose averaged state drifted by
+          less than the run-to-run scatter over their averaging window (simulator.analysis.fitting.quasi_steady)

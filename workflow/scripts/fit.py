@@ -4,5 +4,6 @@ from simulator.analysis.scatter import floor, open_scatter
 
 fits = fit_campaign_or_fixed_alpha(open_campaign(snakemake.input.campaign),
                                    alpha_v=snakemake.params.alpha_v, n_boot=snakemake.params.n_boot,
-                                   floor=floor(open_scatter(snakemake.input.scatter)))
+                                   floor=floor(open_scatter(snakemake.input.scatter)),
+                                   accept_quasi_steady=snakemake.params.accept_quasi_steady)
 write_fits(fits, snakemake.output[0])

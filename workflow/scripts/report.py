@@ -1,3 +1,9 @@
 from simulator.analysis.report import write_report
 
-write_report(snakemake.input.campaign, snakemake.input.fits, dict(snakemake.output.items()))
+outputs = dict(snakemake.output.items())
+captions = {k.removeprefix("caption_"): v for k, v in outputs.items() if k.startswith("caption_")}
+templates = {k.removeprefix("template_"): v for k, v in snakemake.input.items()
+             if k.startswith("template_")}
+write_report(snakemake.input.campaign, snakemake.input.fits,
+             {k: v for k, v in outputs.items() if not k.startswith("caption_")},
+             captions=captions, templates=templates)

@@ -67,10 +67,12 @@ def test_outputs_follow_the_data_contract(reference):
             assert np.isfinite(float(ds[name + suffix])), name + suffix
             assert ds[name + suffix].attrs["units"] == layout.QUANTITIES[name][0]
     assert ds.attrs["Conventions"] == "CF-1.10" and ds.attrs["eta_f"] == 0.1
-    # A dense sheared packing: Phi near the paper's range, a positive friction, sigma_n ~ sigma_s.
-    assert 0.7 < float(ds["phi"]) < 0.86
-    assert 0.05 < float(ds["mu"]) < 0.8
-    assert float(ds["sigma_n"]) == pytest.approx(50.0, rel=0.35)
+    # The tiny cell over five packings (seeds 0-4): mu 0.325 +- 0.017, Phi 0.798 +- 0.014,
+    # sigma_n / sigma_s 1.13 +- 0.10 (mean +- std). Bounds: mean +- 4 std, which a packing leaves
+    # with a chance of ~1e-4 if the values are normal; a change of the physics by more fails.
+    assert 0.798 - 4 * 0.014 < float(ds["phi"]) < 0.798 + 4 * 0.014
+    assert 0.325 - 4 * 0.017 < float(ds["mu"]) < 0.325 + 4 * 0.017
+    assert 1.13 - 4 * 0.10 < float(ds["sigma_n"]) / 50.0 < 1.13 + 4 * 0.10
     record = json.loads((out / "run.json").read_text())
     assert record["lbm_steps"] > 0 and record["lattice"]["tau"] >= 0.505
     assert (reference / "out" / "checkpoint.pkl").exists() is False
@@ -316,3 +318,25 @@ def test_start_eq3_stretches_the_compacted_column_to_the_predicted_phi():
         c = ct.contact_list(s.dem.particles, s.dem.neighbours, s.dem.law, s.dem.length_x)
         return float(c.overlap.max()) if c.overlap.size else 0.0
     assert deepest(cell.state) <= deepest(compacted.state) + 1e-15
+
+
+def test_two_starts_of_one_packing_end_near_the_same_state(tmp_path):
+    """The start state is an input, and the shear forgets it: the same packing stretched to
+    eq. (3)'s Phi with the default constants (Phi_0 ~ 0.797) and with a much looser start
+    (start_a 3.1: Phi_0 ~ 0.70) ends, after 1.5 strains at 0.1 Pa s, with Phi apart by less
+    than half the starts' difference (measured over packings 0-4: 0.02-0.39 of it). What the
+    loose start still remembers is its load: it is compacting, the pore fluid expelled from
+    the bed carries part of sigma_s (sigma_n 0.28-0.49 sigma_s against 0.96-1.20), and the
+    steady test says so (steady = 0)."""
+    ends = {}
+    for name, settings in (("default", {}), ("loose", {"start_a": 3.1})):
+        case = write_case(tmp_path / f"{name}.yaml", **settings)
+        proc = run(case, "--out", tmp_path / name)
+        assert proc.returncode == 0, proc.stderr
+        ends[name] = xr.open_dataset(tmp_path / name / "steady.nc")
+    start = {k: float(d["phi_start"]) for k, d in ends.items()}
+    end = {k: float(d["phi"]) for k, d in ends.items()}
+    assert start["default"] - start["loose"] > 0.08  # the two starts are far apart ...
+    assert abs(end["default"] - end["loose"]) < 0.5 * (start["default"] - start["loose"])  # ... the ends not
+    assert float(ends["loose"]["sigma_n"]) / 50.0 < 0.8 and int(ends["loose"]["steady"]) == 0
+    assert float(ends["default"]["sigma_n"]) / 50.0 > 0.8

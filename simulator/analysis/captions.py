@@ -1,0 +1,99 @@
+"""The report's captions: templates whose every number and conclusion comes from the run.
+
+A caption template (``workflow/report/<name>.rst``) is reStructuredText with ``$name``
+placeholders (:class:`string.Template`); :func:`caption_values` computes each placeholder from
+the run's ``campaign.nc`` and ``fits.nc``, and :func:`fill` refuses a template that names a
+placeholder it does not know, so that a caption can only state what this run measured. A
+template itself holds no result: only the method and equation and figure numbers.
+"""
+from __future__ import annotations
+
+import string
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from simulator.io import write_text
+
+from .paper import compare_with_paper, verdict
+
+
+def _num(x, digits: int = 3) -> str:
+    x = float(x)
+    return f"{x:.{digits}g}" if np.isfinite(x) else "not available"
+
+
+def _count(campaign: xr.Dataset, flag: str) -> int:
+    return int((campaign[flag].values == 1).sum()) if flag in campaign else 0
+
+
+def _fit_values(fits: xr.Dataset) -> dict[str, str]:
+    """Placeholders that describe the fits, or say in each why there are none."""
+    reason = fits.attrs.get("fit_error")
+    if reason:
+        none = f"the fits could not be done ({reason})"
+        return {"fit_summary": none, "alpha_v": none, "verdicts": none, "eq7": none,
+                "run_to_run": "not used (no fits)", "collapse_mu": "not computed (no fits)",
+                "collapse_phi": "not computed (no fits)"}
+    rows = compare_with_paper(fits)
+    av = next(r for r in rows if r["name"] == "alpha_v")
+    if av["status"] == "fitted":
+        alpha_v = f"alpha_v = {_num(av['fitted'])} +- {_num(av['err'], 2)} (fitted)"
+    else:
+        alpha_v = f"alpha_v held at {_num(av['fitted'])} ({av['status_reason']})"
+    linear = "mu_slope" in fits and fits["mu_slope"].attrs.get("fitted_form") == "eq2_linear"
+    eq2 = ("every fitted case has Im << b, so eq. (2) is fitted in its linear limit mu_c + "
+           f"(delta_mu / b) Im: delta_mu and b are not determined apart, their ratio is "
+           f"mu_slope = {_num(fits['mu_slope'])} +- {_num(fits['mu_slope_err'], 2)}" if linear else
+           "eq. (2) is fitted in full (mu_c, delta_mu and b)")
+    verdicts = "; ".join(f"{r['name']}: {verdict(r, av['status'], av['fitted'])}" for r in rows
+                         if r["name"] in ("alpha_v", "mu_c", "delta_mu", "b", "phi_c", "a"))
+    floor = fits.attrs.get("run_to_run_source", "none")
+    if np.isfinite(float(fits.attrs.get("run_to_run_mu", np.nan))):
+        floor = (f"mu {_num(fits.attrs['run_to_run_mu'], 2)}, Phi "
+                 f"{_num(fits.attrs['run_to_run_phi'], 2)} ({floor})")
+    eq7 = ("eq. (7) is fitted" if fits["ct_b"].attrs.get("status") == "fitted" else
+           "eq. (7) is not fitted: " + fits["ct_b"].attrs.get("failure_reason", "no finite value"))
+
+    def collapse(q, eq):
+        rms = {x: _num(fits[f"collapse_rms_{x}_{q}"]) for x in ("Im", "I", "Iv")}
+        return (f"the rms about the best fit of eq. ({eq})'s form is {rms['Im']} against Im, "
+                f"{rms['I']} against I alone and {rms['Iv']} against Iv alone")
+
+    n = int(fits.attrs.get("n_cases_fitted", 0))
+    return {"fit_summary": f"{n} cases fitted; {alpha_v}; {eq2}", "alpha_v": alpha_v,
+            "verdicts": verdicts, "run_to_run": floor, "eq7": eq7,
+            "collapse_mu": collapse("mu", 2), "collapse_phi": collapse("phi", 3)}
+
+
+def caption_values(campaign: xr.Dataset, fits: xr.Dataset) -> dict[str, str]:
+    """Every placeholder a caption may use, as text, from this run's files."""
+    n = int(campaign.sizes.get("case", 0))
+    loaded = 0
+    if n and "sigma_n" in campaign:
+        ratio = campaign["sigma_n"].values / campaign["sigma_s"].values
+        loaded = int(np.sum(np.abs(ratio - 1.0) > 0.1))
+    return {"n_cases": str(n), "n_failed": str(int(campaign.attrs.get("n_failed", 0))),
+            "n_steady": str(_count(campaign, "steady")),
+            "n_homogeneous": str(_count(campaign, "homogeneous")),
+            "n_off_load": str(loaded), **_fit_values(fits)}
+
+
+def fill(template: str, values: dict[str, str], name: str = "caption") -> str:
+    """The template with its placeholders replaced; refuses one it does not know."""
+    try:
+        return string.Template(template).substitute(values)
+    except KeyError as err:
+        raise ValueError(f"{name}: placeholder ${err.args[0]} is not a value of the run "
+                         f"(known: {', '.join(sorted(values))})") from None
+    except ValueError as err:  # a lone $ or a malformed placeholder
+        raise ValueError(f"{name}: {err}") from None
+
+
+def write_captions(templates: dict[str, str | Path], outputs: dict[str, str | Path],
+                   campaign: xr.Dataset, fits: xr.Dataset) -> None:
+    """Fill each template (name -> path) into its output (name -> path)."""
+    values = caption_values(campaign, fits)
+    for name, path in outputs.items():
+        write_text(fill(Path(templates[name]).read_text(), values, name), path)
