@@ -12,6 +12,7 @@ include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/replicates.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/pictures.smk"
 include: "workflow/rules/convergence.smk"
 include: "workflow/rules/stability.smk"
 
@@ -25,6 +26,9 @@ rule all:
         rules.aggregate.output,
         rules.fit.output,
         rules.report.output,
+        # every case's picture, and the gallery of the report
+        expand(f"{RESULTS}/cases/{{case}}/snapshot.png", case=sorted(CASES)),
+        expand(f"{RESULTS}/report/gallery/{{case}}.png", case=config["gallery"]),
         # the error-against-run-time and stability studies, when the config asks for them
         rules.convergence_report.output if config.get("studies") else [],
         rules.stability_table.output if config.get("studies") else [],

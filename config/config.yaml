@@ -18,6 +18,8 @@ setup: {start_phi_c: 0.8137, start_a: 0.40, start_alpha_v: 1.18}
 replicates:
   cases: [eta0.01_gd2.2_s50_r2.5, eta0.1_gd2.8_s50_r2.5]
   seeds: [1, 2, 3, 4]
+# the cases whose pictures the report shows (every case has its snapshot.png)
+gallery: [eta0.001_gd0.56_s50_r2.5, eta0.5_gd1.1_s50_r2.5, eta0.1_gd2.8_s50_r0.5]
 resources:
   simulate_runtime_min: 60
   simulate_mem_mb: 2000

@@ -26,6 +26,8 @@ run:
 replicates:                   # one viscous case from four more packings
   cases: [eta0.1_gd2.8_s50_r2.5]
   seeds: [1, 2, 3, 4]
+# the cases whose pictures the report shows (every case has its snapshot.png)
+gallery: [eta0.001_gd5.6_s50_r2.5, eta0.5_gd1.1_s50_r2.5]
 resources:
   simulate_runtime_min: 4320   # 3 days: a guess, not a measurement; see the README
   simulate_mem_mb: 4000        # a 1.9 M-node lattice: well under 1 GB

@@ -18,6 +18,8 @@ run:
 replicates:            # two more packings of one case: the chain of the run-to-run scatter
   cases: [eta0.2_gd1_s50_r2.5]
   seeds: [1, 2]
+# the cases whose pictures the report shows (every case has its snapshot.png)
+gallery: [eta0.05_gd1_s50_r2.5, eta1_gd1_s50_r2.5]
 resources:
   simulate_runtime_min: 10
   simulate_mem_mb: 1000

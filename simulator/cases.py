@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import typing
+from pathlib import Path
 
 import pandas as pd
 import yaml
@@ -84,3 +85,28 @@ def settings_schema() -> dict:
                                     f"take the defaults of simulator/scenes/shear_cell/settings.py",
                      "properties": props}
     return out
+
+
+def update_schema_file(path) -> None:
+    """Rewrite the settings blocks of the workflow schema at ``path`` from the dataclasses
+    (:func:`settings_schema`), keeping the rest of the file: what to run after changing a
+    setting (``python -c "from simulator.cases import update_schema_file;
+    update_schema_file('workflow/schemas/config.schema.yaml')"``)."""
+    path = Path(path)
+    text = path.read_text()
+    lines = text.splitlines(keepends=True)
+    kinds = set(KINDS)
+    out, skipping = [], False
+    for line in lines:
+        key = line[2:].split(":", 1)[0] if line.startswith("  ") and not line.startswith("   ") else None
+        if key in kinds:
+            if not skipping and key == next(iter(KINDS)):
+                block = yaml.safe_dump({"properties": settings_schema()}, sort_keys=False, width=100)
+                out.append(block.split("\n", 1)[1])
+            skipping = True
+            continue
+        if skipping and key is not None:
+            skipping = False
+        if not skipping:
+            out.append(line)
+    write_text("".join(out), path)

@@ -1,8 +1,10 @@
-"""netCDF output through xarray, with the data contract of DATA.md, written atomically.
+"""netCDF output through xarray, with the data contract of docs/data.md, written atomically.
 
 Every data variable must carry ``units`` (UDUNITS spelling, "1" for dimensionless) and
-``long_name``; files carry ``Conventions = "CF-1.10"``, ``simulator_version`` and, when given, the
-``case_hash`` of the configuration that produced them. Files are written under a temporary name in
+``long_name``; files carry ``Conventions = "CF-1.10"``, a ``title``, ``history``, ``source``,
+``references``, ``simulator_version`` and, when given, the ``case_hash`` of the configuration
+that produced them (the CF checker of tests/test_io.py finds no issue). ``history`` names the
+package version, not a time: a rerun of the same case writes the same file. Files are written under a temporary name in
 the destination folder and moved into place with ``os.replace``, so a reader (or a workflow
 engine checking for outputs) never sees a half-written file.
 """
@@ -21,6 +23,11 @@ import xarray as xr
 from simulator import __version__
 
 CONVENTIONS = "CF-1.10"
+SOURCE = ("immersed-granular-rheology (python package simulator): 2D lattice-Boltzmann (D2Q9 MRT) "
+          "fluid coupled to a discrete element model of polydisperse disks")
+REFERENCES = ("Amarsid, Delenne, Mutabaruka, Monerie, Perales, Radjai, Viscoinertial regime of "
+              "immersed granular flows, Phys. Rev. E 96, 012901 (2017), "
+              "https://doi.org/10.1103/PhysRevE.96.012901")
 
 
 def variable(dims, data, units: str, long_name: str) -> xr.Variable:
@@ -29,18 +36,30 @@ def variable(dims, data, units: str, long_name: str) -> xr.Variable:
 
 
 def add_statistics(ds: xr.Dataset, name: str, mean, std, sem, units: str, long_name: str) -> None:
-    """Add ``name``, ``name_std`` and ``name_sem`` (DATA.md's steady-state triplet) to ``ds``."""
+    """Add ``name``, ``name_std`` and ``name_sem`` (the steady-state triplet) to ``ds``: the time
+    mean, with the other two as its ancillary variables."""
+    window = "(over the averaging window)"
     ds[name] = variable((), mean, units, long_name)
+    ds[name].attrs.update(cell_methods=f"time: mean {window}",
+                          ancillary_variables=f"{name}_std {name}_sem")
     ds[name + "_std"] = variable((), std, units, f"standard deviation of {long_name}")
+    ds[name + "_std"].attrs["cell_methods"] = f"time: standard_deviation {window}"
     ds[name + "_sem"] = variable((), sem, units, f"standard error of the mean of {long_name}")
+    ds[name + "_sem"].attrs["comment"] = "block averaging over the window (Flyvbjerg & Petersen 1989)"
+
+
+def time_variable(times) -> xr.Variable:
+    """The ``time`` coordinate of a series: simulated time [s], CF's time axis."""
+    v = variable(("time",), times, "s", "simulated time")
+    v.attrs.update(standard_name="time", axis="T")
+    return v
 
 
 def series_dataset(ts: dict, quantities: dict, attrs: dict, strain_long_name: str) -> xr.Dataset:
     """A run's time series: coordinate ``time`` [s], ``strain`` and each quantity of
     ``quantities`` (name -> (units, long_name)), one value per sample, from ``ts`` (name ->
     array)."""
-    ds = xr.Dataset(coords={"time": variable(("time",), ts["time"], "s", "simulated time")},
-                    attrs=attrs)
+    ds = xr.Dataset(coords={"time": time_variable(ts["time"])}, attrs=attrs)
     ds["strain"] = variable(("time",), ts["strain"], "1", strain_long_name)
     add_series(ds, ts, quantities)
     return ds
@@ -62,19 +81,24 @@ def add_profile(ds: xr.Dataset, profiles, long_name: str) -> None:
 
 
 def statistics_dataset(stats: dict, quantities: dict, extra: dict, attrs: dict,
-                       ) -> tuple[xr.Dataset, dict]:
+                       window_s: tuple[float, float]) -> tuple[xr.Dataset, dict]:
     """(steady.nc dataset, summary): ``name``, ``name_std``, ``name_sem`` of every quantity of
     ``quantities`` from ``stats`` (name -> (mean, std, sem)), then the 0-d ``extra`` variables
-    (name -> (value, units, long_name)). The summary maps each quantity and its ``_sem``, and each
-    extra variable, to its value (the run record's ``summary``)."""
-    ds = xr.Dataset(attrs=attrs)
+    (name -> (value, units, long_name[, attributes])). The summary maps each quantity and its
+    ``_sem``, and each extra variable, to its value (the run record's ``summary``).
+    ``window_s``: the simulated times the averaging window spans; its middle is the scalar
+    coordinate ``time`` the statistics' ``cell_methods`` refer to."""
+    ds = xr.Dataset(coords={"time": variable((), 0.5 * (window_s[0] + window_s[1]), "s",
+                                             "middle of the averaging window (simulated time)")},
+                    attrs=attrs)
     summary = {}
     for name, (units, long_name) in quantities.items():
         mean, std, sem = stats[name]
         add_statistics(ds, name, mean, std, sem, units, long_name)
         summary[name], summary[name + "_sem"] = mean, sem
-    for name, (value, units, long_name) in extra.items():
+    for name, (value, units, long_name, *more) in extra.items():
         ds[name] = variable((), value, units, long_name)
+        ds[name].attrs.update(*more)
         summary[name] = value
     return ds, summary
 
@@ -123,12 +147,17 @@ def atomic_path(path: str | os.PathLike):
 
 
 def stamp(ds: xr.Dataset, title: str | None = None, case_hash_value: str | None = None) -> xr.Dataset:
-    """Set the global attributes every output carries: CF conventions, package version, and
-    optionally a title and the case hash. Modifies and returns ``ds``."""
+    """Set the global attributes every output carries: CF conventions, title, history, source,
+    references, package version, and optionally the case hash. Modifies and returns ``ds``."""
     ds.attrs["Conventions"] = CONVENTIONS
     ds.attrs["simulator_version"] = __version__
     if title is not None:
         ds.attrs["title"] = title
+    ds.attrs.setdefault("title", f"{ds.attrs.get('scene', 'simulator')} output "
+                                 f"{ds.attrs.get('case', '')}".strip())
+    ds.attrs["history"] = f"written by simulator {__version__}"
+    ds.attrs["source"] = SOURCE
+    ds.attrs["references"] = REFERENCES
     if case_hash_value is not None:
         ds.attrs["case_hash"] = case_hash_value
     return ds
@@ -139,8 +168,10 @@ def write_netcdf(ds: xr.Dataset, path: str | os.PathLike, case_hash_value: str |
     """Write ``ds`` to ``path`` atomically, stamped, after checking the units contract."""
     ds = stamp(ds.copy(), case_hash_value=case_hash_value)
     check_contract(ds)
+    # CF: a coordinate has no missing values, so no _FillValue
+    encoding = {name: {"_FillValue": None} for name in ds.coords if ds[name].dtype.kind == "f"}
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine="netcdf4")
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
     return Path(path)
 
 

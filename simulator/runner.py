@@ -72,10 +72,13 @@ def format_eta(seconds: float) -> str:
 
 @dataclass
 class Progress:
-    """Progress line on stderr: ``label: steps a/b (x %), <unit> u, <rate>, ETA``.
+    """Progress line on stderr: ``label: <unit> u of <total> (x %), <count> a/b, <rate>, ETA``.
 
     ``unit_per_step`` converts steps to the physical measure of progress (strain per step for a
-    shear cell, seconds per step otherwise); ``nodes`` turns the step rate into MLUPS. ``emit``
+    shear cell, seconds per step otherwise); ``count`` names what a step of the loop is (a
+    sample of a shear cell); ``nodes`` turns the rate into MLUPS (lattice nodes updated per
+    counted step). ``upper_bound``: the total is the most the run may take (a shear cell stops
+    earlier once steady), so the line says "at most" and the ETA is marked as a bound. ``emit``
     receives each line (default: standard error).
     """
 
@@ -86,6 +89,8 @@ class Progress:
     nodes: int = 0
     every_s: float = 10.0
     emit: Callable[[str], None] | None = None
+    count: str = "step"
+    upper_bound: bool = False
 
     def __post_init__(self):
         self._t0 = time.perf_counter()
@@ -114,8 +119,11 @@ class Progress:
         else:
             speed = f"{rate:.0f} steps/s"
         pct = 100.0 * steps_done / max(self.total_steps, 1)
-        line = (f"{self.label}: step {steps_done}/{self.total_steps} ({pct:.1f} %), "
-                f"{self.unit} {steps_done * self.unit_per_step:.4g}, {speed}, ETA {format_eta(eta)}")
+        most = "at most " if self.upper_bound else ""
+        line = (f"{self.label}: {self.unit} {steps_done * self.unit_per_step:.4g} of {most}"
+                f"{self.total_steps * self.unit_per_step:.4g} ({pct:.1f} %), {self.count} "
+                f"{steps_done}/{self.total_steps}, {speed}, ETA {'<= ' if self.upper_bound else ''}"
+                f"{format_eta(eta)}")
         if self.emit is None:
             print(line, file=sys.stderr, flush=True)
         else:

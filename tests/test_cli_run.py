@@ -53,3 +53,45 @@ def test_a_run_stopped_by_the_grain_guard_is_a_failed_case_not_a_crash(tmp_path,
                               tmp_path / "log.txt")
     assert record["status"] == "failed" and "grain 114" in record["message"]
     assert json.loads((tmp_path / "status.json").read_text())["status"] == "failed"
+
+
+def test_version_is_one_and_the_same_everywhere():
+    import re
+    from pathlib import Path
+
+    import simulator
+    root = Path(__file__).resolve().parents[1]
+    proc = subprocess.run([sys.executable, "-m", "simulator", "--version"], capture_output=True,
+                          text=True)
+    assert proc.returncode == 0 and proc.stdout.strip() == f"python -m simulator {simulator.__version__}"
+    cff = (root / "CITATION.cff").read_text()
+    assert re.search(r'^version: "([^"]+)"', cff, re.M).group(1) == simulator.__version__
+    changelog = (root / "CHANGELOG.md").read_text()
+    assert f"## {simulator.__version__} " in changelog  # the current version has its entry
+
+
+def test_run_ends_with_a_summary_line_and_json_and_check_gives_numbers(tmp_path):
+    example = "config/examples/shear_cell_tiny.yaml"
+    proc = run(example, "--out", str(tmp_path / "out"), "--json")
+    assert proc.returncode == 0, proc.stderr
+    record = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert record["case"] == "eta0.1_gd1_s50_r2.5" and "summary" in record
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith("done: eta0.1_gd1_s50_r2.5, ") and f"outputs in {tmp_path / 'out'}" in last
+    assert f"mu {record['summary']['mu']:.4g}" in last
+    assert "compiles the kernels" in proc.stderr and "of at most" in proc.stderr
+    plan = subprocess.run([sys.executable, "-m", "simulator", "check", "--json", example],
+                          capture_output=True, text=True)
+    assert plan.returncode == 0, plan.stderr
+    numbers = json.loads(plan.stdout)
+    assert numbers["nx"] == 48 and numbers["tau"] > 0.505 and numbers["estimated_one_core_s"] > 0
+    text_only = subprocess.run([sys.executable, "-m", "simulator", "check", "--json",
+                                "config/examples/dry_shear.yaml"], capture_output=True, text=True)
+    assert text_only.returncode == 2 and "without --json" in text_only.stderr
+
+
+def test_help_shows_defaults_and_exit_codes():
+    proc = subprocess.run([sys.executable, "-m", "simulator", "run", "--help"], capture_output=True,
+                          text=True)
+    assert proc.returncode == 0 and "(default: 1)" in proc.stdout and "exit status: 0 done" in proc.stdout
+    assert "``" not in proc.stdout

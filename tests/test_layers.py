@@ -114,3 +114,20 @@ def test_no_import_is_hidden_inside_a_function():
 @pytest.mark.parametrize("path", FILES, ids=lambda p: str(p.relative_to(PACKAGE)))
 def test_no_module_is_longer_than_450_lines(path):
     assert len(path.read_text().splitlines()) <= 450
+
+
+def test_a_package_binds_no_function_under_a_submodules_name():
+    """``from .estimate import check`` in a package's __init__ is fine; binding a function named
+    like a submodule (``plan``) would hide the submodule from ``from package import plan``."""
+    import importlib
+    import types
+    bad = []
+    for init in PACKAGE.rglob("__init__.py"):
+        package = ".".join(["simulator", *module_parts(init)])
+        module = importlib.import_module(package)
+        for sub in init.parent.glob("*.py"):
+            name = sub.stem
+            if name != "__init__" and hasattr(module, name) and \
+                    not isinstance(getattr(module, name), types.ModuleType):
+                bad.append(f"{package}.{name}")
+    assert not bad, bad

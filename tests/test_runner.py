@@ -77,8 +77,15 @@ def test_progress_line_reports_steps_unit_rate_and_eta():
     p(0)
     p(50)
     line = out.getvalue().splitlines()[-1]
-    assert "step 50/100 (50.0 %)" in line and "strain 0.5" in line
-    assert "MLUPS" in line and "ETA" in line
+    assert "strain 0.5 of 1 (50.0 %)" in line and "step 50/100" in line
+    assert "MLUPS" in line and "ETA" in line and "<=" not in line
+    bound = runner.Progress("case", total_steps=100, unit="strain", unit_per_step=0.01,
+                            every_s=0.0, count="sample", upper_bound=True,
+                            emit=lambda line: print(line, file=out))
+    bound(0)
+    bound(25)
+    line = out.getvalue().splitlines()[-1]
+    assert "strain 0.25 of at most 1" in line and "sample 25/100" in line and "ETA <= " in line
     assert runner.format_eta(3725) == "1:02:05"
 
 

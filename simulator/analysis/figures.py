@@ -14,6 +14,7 @@ import os
 from pathlib import Path
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")  # headless: the workflow runs without a display
 import matplotlib.pyplot as plt  # noqa: E402
@@ -30,12 +31,41 @@ from .scatter import Floor  # noqa: E402
 MARKERS = "osD^v<>pPX*h"
 
 
-def _fitted(campaign: xr.Dataset, fits: xr.Dataset) -> xr.Dataset:
-    """The campaign restricted to the fitted cases, with fits' per-case I, Iv, Im, cn, ct."""
-    c = campaign.sel(case=fits["case"].values)
-    for name in ("I", "Iv", "St", "Im", "Im_err", "cn", "cn_err", "ct", "ct_err"):
-        c[name] = ("case", fits[name].values, fits[name].attrs)
+def has_fits(fits: xr.Dataset) -> bool:
+    return not fits.attrs.get("fit_error")
+
+
+def _plotted(campaign: xr.Dataset, fits: xr.Dataset) -> xr.Dataset:
+    """The cases a figure draws, with their I, Iv, St, Im, cn, ct: the fitted cases with the
+    fits' values; where the fits could not be done, every case with finite mu and Phi, with I
+    and Iv measured and Im at the paper's alpha_v (the figures say so in their title)."""
+    if has_fits(fits):
+        c = campaign.sel(case=fits["case"].values)
+        for name in ("I", "Iv", "St", "Im", "Im_err", "cn", "cn_err", "ct", "ct_err"):
+            c[name] = ("case", fits[name].values, fits[name].attrs)
+        return c
+    ok = np.isfinite(campaign["mu"].values) & np.isfinite(campaign["phi"].values)
+    c = campaign.isel(case=np.flatnonzero(ok))
+    Im = rheology.visco_inertial_number(c["I"].values, c["Iv"].values, _paper("alpha_v"))
+    nan = np.full(Im.shape, np.nan)
+    c["Im"], c["Im_err"] = ("case", Im), ("case", nan)
+    c["cn"], c["ct"] = ("case", 1.0 / Im**2), ("case", c["mu"].values / Im**2)
+    c["cn_err"], c["ct_err"] = ("case", nan), ("case", nan)
     return c
+
+
+def _missing(fig, fits: xr.Dataset) -> None:
+    """Say on the figure what it lacks where the fits could not be done."""
+    if not has_fits(fits):
+        fig.suptitle(f"no fitted curves: {fits.attrs['fit_error']}; Im at the paper's "
+                     f"alpha_v = {_paper('alpha_v'):g}", fontsize=7, wrap=True)
+
+
+def _log_x(ax, label: str) -> None:
+    """A log abscissa whose minor ticks carry no labels (they collide over a short range)."""
+    ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xlabel(label)
 
 
 def _by_group(ds: xr.Dataset):
@@ -51,8 +81,9 @@ def _scatter(ax, ds, x, y, yerr=None, xerr=None, legend=False):
                     yerr=None if yerr is None else sub[yerr].values,
                     xerr=None if xerr is None else sub[xerr].values,
                     fmt=m, color=col, ms=4, lw=0.8, capsize=1.5, label=g, mfc="none")
-    if legend:
-        ax.legend(fontsize=6, title="group", title_fontsize=7)
+    if legend:  # beside the panel, where it covers no data
+        ax.legend(fontsize=6, title="group", title_fontsize=7, loc="upper left",
+                  bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
 
 
 def _save(fig, path) -> Path:
@@ -75,9 +106,8 @@ def _mu_phi_against_i_and_iv(ds: xr.Dataset):
     for col, x in enumerate(("I", "Iv")):
         for row, (y, label) in enumerate((("mu", "μ"), ("phi", "Φ"))):
             ax = axes[row, col]
-            _scatter(ax, ds, x, y, yerr=y + "_std", legend=(row, col) == (1, 1))
-            ax.set_xscale("log")
-            ax.set_xlabel(x)
+            _scatter(ax, ds, x, y, yerr=y + "_std", legend=(row, col) == (0, 1))
+            _log_x(ax, x)
             if col == 0:
                 ax.set_ylabel(label)
     return fig, axes
@@ -85,16 +115,19 @@ def _mu_phi_against_i_and_iv(ds: xr.Dataset):
 
 def fig2_control_parameters(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
     """Fig. 2: μ and Φ against I and against Iv (neither collapses the data alone)."""
-    fig, axes = _mu_phi_against_i_and_iv(_fitted(campaign, fits))
-    axes[0, 0].set_title(f"rms about best fit: μ {float(fits['collapse_rms_I_mu']):.3g}, "
-                         f"Φ {float(fits['collapse_rms_I_phi']):.3g}", fontsize=8)
-    axes[0, 1].set_title(f"rms about best fit: μ {float(fits['collapse_rms_Iv_mu']):.3g}, "
-                         f"Φ {float(fits['collapse_rms_Iv_phi']):.3g}", fontsize=8)
+    fig, axes = _mu_phi_against_i_and_iv(_plotted(campaign, fits))
+    if has_fits(fits):
+        for col, x in enumerate(("I", "Iv")):
+            axes[0, col].set_title(f"rms about best fit: μ {float(fits[f'collapse_rms_{x}_mu']):.3g}, "
+                                   f"Φ {float(fits[f'collapse_rms_{x}_phi']):.3g}", fontsize=8)
+    _missing(fig, fits)
     return _save(fig, path)
 
 
 def alpha_v_label(fits: xr.Dataset) -> str:
     """αv as the figures print it: with its error where it was fitted, else marked fixed."""
+    if not has_fits(fits):
+        return f"αv = {_paper('alpha_v'):.2f}, the paper's (no fits)"
     value = float(fits["alpha_v"])
     if fits["alpha_v"].attrs.get("status", "fitted") == "fitted":
         return f"αv = {value:.2f} ± {float(fits['alpha_v_err']):.2f}"
@@ -103,7 +136,7 @@ def alpha_v_label(fits: xr.Dataset) -> str:
 
 def fig3_collapse(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
     """Fig. 3: μ(Im) and Φ(Im) with eq. (2), (3) fitted and the paper's curves, αv fitted."""
-    c = _fitted(campaign, fits)
+    c = _plotted(campaign, fits)
     Im = np.geomspace(max(c["Im"].min().item() / 2, 1e-4), c["Im"].max().item() * 2, 200)
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
     curves = (
@@ -112,47 +145,47 @@ def fig3_collapse(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
     )
     for ax, (y, label, law, names, eq) in zip(axes, curves):
         _scatter(ax, c, "Im", y, yerr=y + "_std", legend=y == "phi")
-        fitted = [float(fits[n]) for n in names]
-        if y == "mu" and not np.isfinite(fitted[1]) and "mu_slope" in fits:
-            # eq. (2) not determined apart: its limit Im << b, which the fit measured (fit_mu)
-            lines = ax.plot(Im, fitted[0] + float(fits["mu_slope"]) * Im, "k-",
-                            label="fit, eq. (2) at Im ≪ b")
-        else:
-            lines = ax.plot(Im, law(Im, *fitted), "k-", label=f"fit {eq}")
+        lines = []
+        if has_fits(fits):
+            fitted = [float(fits[n]) for n in names]
+            if y == "mu" and not np.isfinite(fitted[1]) and "mu_slope" in fits:
+                # eq. (2) not determined apart: its limit Im << b, which the fit measured
+                lines = ax.plot(Im, fitted[0] + float(fits["mu_slope"]) * Im, "k-",
+                                label="fit, eq. (2) at Im ≪ b")
+            else:
+                lines = ax.plot(Im, law(Im, *fitted), "k-", label=f"fit {eq}")
+            ax.set_title(f"rms {float(fits[f'collapse_rms_Im_{y}']):.3g}", fontsize=8)
         lines += ax.plot(Im, law(Im, *(_paper(n) for n in names)), "k--", label="paper")
-        ax.set_xscale("log")
-        ax.set_xlabel(f"Im ({alpha_v_label(fits)})")
+        _log_x(ax, f"Im ({alpha_v_label(fits)})")
         ax.set_ylabel(label)
-        ax.set_title(f"rms {float(fits[f'collapse_rms_Im_{y}']):.3g}", fontsize=8)
         if y == "mu":
             ax.legend(handles=lines, fontsize=7)
+    _missing(fig, fits)
     return _save(fig, path)
 
 
 def fig4_viscosities(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
-    """Fig. 4: cn(Φ) and ct(Φ) with eqs. (6), (7) fitted and with the paper's constants."""
-    c = _fitted(campaign, fits)
-    hi = max(float(fits["cn_phi_c"]) if np.isfinite(float(fits["cn_phi_c"])) else 0, _paper("phi_c"))
+    """Fig. 4: cn(Φ) and ct(Φ) with eqs. (6), (7) fitted and with the paper's constants (each
+    curve up to its own Φc, where it diverges)."""
+    c = _plotted(campaign, fits)
+    fitted_phi_c = float(fits["cn_phi_c"]) if has_fits(fits) else np.nan
+    hi = max(fitted_phi_c if np.isfinite(fitted_phi_c) else 0, _paper("phi_c"))
     phi = np.linspace(float(c["phi"].min()) - 0.01, hi - 1e-4, 300)
+    below_paper = phi < _paper("phi_c")
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
     paper = {n: _paper(n) for n in ("a", "phi_c", "mu_c", "delta_mu", "b")}
     for ax, (y, label) in zip(axes, (("cn", "c_n"), ("ct", "c_t"))):
         _scatter(ax, c, "phi", y, yerr=y + "_err", xerr="phi_std", legend=y == "ct")
-        if y == "cn":
-            fitted = [float(fits[n]) for n in ("cn_a", "cn_phi_c")]
-            ok = np.all(np.isfinite(fitted))
-            curve = lambda p: rheology.cn_of_phi(p, *fitted)  # noqa: E731
-            ref = rheology.cn_of_phi(phi, paper["a"], paper["phi_c"])
-        else:
-            fitted = [float(fits[n]) for n in ("cn_a", "cn_phi_c", "ct_mu_c", "ct_delta_mu", "ct_b")]
-            ok = np.all(np.isfinite(fitted))
-            curve = lambda p: rheology.ct_of_phi(p, *fitted)  # noqa: E731
-            ref = rheology.ct_of_phi(phi, *paper.values())
+        names = ("cn_a", "cn_phi_c") if y == "cn" else ("cn_a", "cn_phi_c", "ct_mu_c",
+                                                         "ct_delta_mu", "ct_b")
+        fitted = [float(fits[n]) if has_fits(fits) else np.nan for n in names]
+        law = rheology.cn_of_phi if y == "cn" else rheology.ct_of_phi
+        ref_args = ((paper["a"], paper["phi_c"]) if y == "cn" else tuple(paper.values()))
         lines = []
-        if ok:
+        if np.all(np.isfinite(fitted)):
             p = phi[phi < fitted[1]]
-            lines += ax.plot(p, curve(p), "k-", label=f"fit eq. ({6 if y == 'cn' else 7})")
-        lines += ax.plot(phi, ref, "k--", label="paper")
+            lines += ax.plot(p, law(p, *fitted), "k-", label=f"fit eq. ({6 if y == 'cn' else 7})")
+        lines += ax.plot(phi[below_paper], law(phi[below_paper], *ref_args), "k--", label="paper")
         ax.set_yscale("log")
         v = c[y].values  # the curves diverge at Φc: frame the data, not the asymptote
         ax.set_ylim(np.nanmin(v) / 2, np.nanmax(v) * 5)
@@ -160,45 +193,46 @@ def fig4_viscosities(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
             ax.legend(handles=lines, fontsize=7)
         ax.set_xlabel("Φ")
         ax.set_ylabel(label)
-        n = float(fits[f"{y}_exponent"])
-        ax.set_title(f"divergence exponent {n:.2f} ± {float(fits[f'{y}_exponent_err']):.2f} (paper 2)"
-                     if np.isfinite(n) else fits[f"{y}_exponent"].attrs.get("failure_reason", ""),
-                     fontsize=8)
+        if has_fits(fits):
+            n = float(fits[f"{y}_exponent"])
+            ax.set_title(f"exponent {n:.2f} ± {float(fits[f'{y}_exponent_err']):.2f} (paper 2)"
+                         if np.isfinite(n) else "exponent not fitted", fontsize=8)
+    _missing(fig, fits)
+    fig.tight_layout()
     return _save(fig, path)
 
 
 def fig5_anisotropies(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
     """Fig. 5: μ and (ac + an + at)/2 (eq. 8) against Im; the anisotropies against Im."""
-    c = _fitted(campaign, fits)
+    c = _plotted(campaign, fits)
     c["mu_eq8"] = ("case", rheology.mu_from_anisotropies(c["a_c"].values, c["a_n"].values,
                                                             c["a_t"].values))
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
     ax = axes[0]
     ax.plot(c["Im"], c["mu"], "o", mfc="none", color="C0", label="μ (contact stress)")
     ax.plot(c["Im"], c["mu_eq8"], "x", color="C3", label="(a_c + a_n + a_t)/2, eq. (8)")
-    ax.set_xscale("log")
-    ax.set_xlabel("Im")
+    _log_x(ax, f"Im ({alpha_v_label(fits)})")
     ax.set_ylabel("μ")
     ax.legend(fontsize=7)
     ax = axes[1]
     for k, (name, label) in enumerate((("a_c", "a_c"), ("a_n", "a_n"), ("a_t", "a_t"))):
         ax.errorbar(c["Im"], c[name], yerr=c[name + "_std"], fmt=MARKERS[k], ms=4, mfc="none",
                     lw=0.8, capsize=1.5, color=f"C{k}", label=label)
-    ax.set_xscale("log")
-    ax.set_xlabel("Im")
+    _log_x(ax, "Im")
     ax.set_ylabel("anisotropy")
     ax.legend(fontsize=7)
+    _missing(fig, fits)
     return _save(fig, path)
 
 
 def fig6_coordination(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
     """Fig. 6: coordination number Z against Im (the paper finds no collapse)."""
-    c = _fitted(campaign, fits)
+    c = _plotted(campaign, fits)
     fig, ax = plt.subplots(figsize=(5, 3.8))
     _scatter(ax, c, "Im", "Z", yerr="Z_std", legend=True)
-    ax.set_xscale("log")
-    ax.set_xlabel("Im")
+    _log_x(ax, f"Im ({alpha_v_label(fits)})")
     ax.set_ylabel("Z")
+    _missing(fig, fits)
     return _save(fig, path)
 
 
@@ -274,14 +308,6 @@ def cost_table(campaign: xr.Dataset, path, fits: xr.Dataset | None = None) -> Pa
 def failures_csv(campaign: xr.Dataset, path) -> Path:
     """CSV: failed or refused cases with their status and message (header only if none)."""
     return write_text(_csv(failures_table(campaign), ["case", "status", "message"]), path)
-
-
-def unfitted_figure(campaign: xr.Dataset, reason: str, path) -> Path:
-    """Stand-in for a figure that needs the fits when they could not be done: the measured μ
-    and Φ against the measured I and Iv of every case, titled with the reason."""
-    fig, _ = _mu_phi_against_i_and_iv(campaign)
-    fig.suptitle(f"fits not available: {reason}", fontsize=8, wrap=True)
-    return _save(fig, path)
 
 
 def unfitted_constants_table(reason: str, path) -> Path:

@@ -222,6 +222,33 @@ def write_fits(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     return write_netcdf(ds, path)
 
 
+#: the columns of the tidy table of the constants (one row per constant)
+TIDY_COLUMNS = ("constant", "status", "value", "err", "err_cov", "err_boot", "boot_lower",
+                "boot_upper", "paper", "paper_err", "reason")
+
+
+def tidy_table(fits: xr.Dataset) -> str:
+    """The constants of a fits Dataset as CSV, one row per constant (``fits.csv``): its status,
+    value and errors beside the paper's; the reason where it is not fitted or fixed. Without
+    fits, the header and one row that gives the reason."""
+    rows = [",".join(TIDY_COLUMNS)]
+    if fits.attrs.get("fit_error"):
+        reason = fits.attrs["fit_error"].replace('"', "'")
+        return "\n".join(rows + [f'all,not fitted,,,,,,,,,"{reason}"']) + "\n"
+    for name in PAPER:
+        if name not in fits:
+            continue
+        a = fits[name].attrs
+        reason = (a.get("failure_reason") or a.get("status_reason") or "").replace('"', "'")
+        values = [float(fits[k]) for k in (name, f"{name}_err", f"{name}_err_cov",
+                                             f"{name}_err_boot", f"{name}_boot_lower",
+                                             f"{name}_boot_upper", f"{name}_paper",
+                                             f"{name}_paper_err")]
+        rows.append(",".join([name, a.get("status", "fitted"), *(f"{v:.6g}" for v in values),
+                              f'"{reason}"']))
+    return "\n".join(rows) + "\n"
+
+
 def open_fits(path: str | os.PathLike) -> xr.Dataset:
     with xr.open_dataset(path, engine="netcdf4") as ds:
         return ds.load()

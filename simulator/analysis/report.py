@@ -29,13 +29,11 @@ def write_report(campaign_path, fits_path, outputs: dict, captions: dict | None 
     campaign, fits = open_campaign(campaign_path), open_fits(fits_path)
     if captions:
         write_captions(templates or {}, captions, campaign, fits)
+    # every figure draws what the run has and says what it lacks; the table says why
+    writers = {name: partial(fig, campaign, fits) for name, fig in FIGURES.items()}
     reason = fits.attrs.get("fit_error")
-    if reason:  # the fits failed: show the data and say why, in place of every fitted output
-        writers = {name: partial(figures.unfitted_figure, campaign, reason) for name in FIGURES}
-        writers["constants"] = partial(figures.unfitted_constants_table, reason)
-    else:
-        writers = {name: partial(fig, campaign, fits) for name, fig in FIGURES.items()}
-        writers["constants"] = partial(figures.constants_table, fits)
+    writers["constants"] = (partial(figures.unfitted_constants_table, reason) if reason else
+                            partial(figures.constants_table, fits))
     writers |= {"cost": partial(figures.cost_table, campaign, fits=fits),
                 "failures": partial(figures.failures_csv, campaign)}
     unknown = sorted(set(outputs) - set(writers))

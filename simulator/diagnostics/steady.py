@@ -148,13 +148,16 @@ def window_flags(ts: dict, start: int, is_steady: bool) -> dict:
     long_name)): whether a window was found, where the averaging starts, and the homogeneity
     of the time-averaged velocity profile ``ts["profile_u"]`` over it."""
     r2_mean, homogeneous = homogeneity(np.asarray(ts["profile_u"])[start:])
-    return {"steady": (int(is_steady), "1", "1 if a steady window was detected, else 0"),
+    flag_attrs = {"flag_values": np.array([0, 1], dtype=np.int64)}
+    return {"steady": (int(is_steady), "1", "1 if a steady window was detected, else 0",
+                       {**flag_attrs, "flag_meanings": "not_steady steady"}),
             "steady_start_strain": (float(ts["strain"][start]), "1",
                                     "strain at which the averaging window starts"),
             "profile_r2_mean": (r2_mean, "1", "R2 of the linear fit of the time-averaged grain "
                                 "velocity profile over the steady window"),
             "homogeneous": (int(homogeneous), "1", f"1 if the time-averaged profile has R2 >= "
-                            f"{HOMOGENEITY_R2}, else 0")}
+                            f"{HOMOGENEITY_R2}, else 0",
+                            {**flag_attrs, "flag_meanings": "not_homogeneous homogeneous"})}
 
 
 def drift(strain: np.ndarray, x: np.ndarray) -> tuple[float, float]:

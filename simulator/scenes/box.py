@@ -362,7 +362,7 @@ def run(cfg: Config, out_dir: str | Path, progress=to_stderr) -> dict:
                      f"{el / (k + 1) * (n_samples - k - 1):.0f} s")
     wall = time.perf_counter() - t_start
     h = io.case_hash(asdict(cfg))
-    ds = xr.Dataset(coords={"time": io.variable(("time",), times, "s", "simulated time")},
+    ds = xr.Dataset(coords={"time": io.time_variable(times)},
                     attrs=dict(case=cfg.case, scene="box", composition=b.kind))
     if cfg.grains:
         ds = ds.assign_coords(grain=io.variable(("grain",), np.arange(len(cfg.grains)), "1",
@@ -380,7 +380,7 @@ def run(cfg: Config, out_dir: str | Path, progress=to_stderr) -> dict:
         y = (np.arange(cfg.ny) + 0.5) * cfg.dx
         x = (np.arange(cfg.nx) + 0.5) * cfg.dx
         sd = xr.Dataset(coords={
-            "time": io.variable(("time",), snap_times, "s", "simulated time"),
+            "time": io.time_variable(snap_times),
             "y": io.variable(("y",), y, "m", "node height"),
             "x": io.variable(("x",), x, "m", "node abscissa")})
         for k, (name, unit, long_name) in enumerate((

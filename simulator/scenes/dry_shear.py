@@ -122,7 +122,8 @@ def steady_dataset(ts: dict[str, np.ndarray], cfg: Config, gamma_imposed: float,
                               "(a_c+a_n+a_t)/2 over q/p, minus 1 (eq. B5)"),
         **costs,
     }
-    return io.statistics_dataset(stats, QUANTITIES, extra, _case_attrs(cfg, gamma_imposed))
+    return io.statistics_dataset(stats, QUANTITIES, extra, _case_attrs(cfg, gamma_imposed),
+                                 (float(ts["time"][start]), float(ts["time"][-1])))
 
 
 def run(cfg: Config, out_dir: str | Path, progress=to_stderr) -> dict:

@@ -11,7 +11,9 @@ A scene module exposes one :class:`Scene` named ``SCENE``; the command line
   ``out_dir``; returns the run record (what ``run.json`` holds). ``progress`` receives one line
   of text at a time;
 - ``resumable``: whether ``run`` writes checkpoints; such a ``run`` also takes ``resume`` (continue
-  a killed run from its checkpoint) and ``checkpoint_every_s``.
+  a killed run from its checkpoint) and ``checkpoint_every_s``;
+- ``plan``: ``plan(config) -> dict``, what ``check`` prints as numbers (``check --json``), or
+  None for a scene that gives its plan as text only.
 
 Callers go through :meth:`Scene.start`, which refuses ``--resume`` where a scene cannot.
 """
@@ -40,6 +42,7 @@ class Scene:
     check: Callable[[Any], str]
     run: Callable[..., dict]
     resumable: bool
+    plan: Callable[[Any], dict] | None = None
 
     def start(self, config, out_dir, *, resume: bool = False, progress=to_stderr,
               checkpoint_every_s: float | None = None) -> dict:

@@ -8,7 +8,7 @@ import xarray as xr
 
 import _synthetic_cases as syn
 import simulator
-from simulator.analysis import campaign, layout
+from simulator.analysis import campaign, fits, layout
 from simulator.analysis.layout import LayoutError
 
 
@@ -140,3 +140,12 @@ def test_shared_settings_become_attributes_and_differing_ones_are_named(tmp_path
     assert back.attrs["resolution_d_over_dx"] == 8.0 and back.attrs["setup_drive"] == "rough_top"
     assert "resolution_gap_d" not in back.attrs
     assert back.attrs["settings_differing"] == "resolution_gap_d"
+
+
+def test_the_campaign_and_its_fits_follow_the_output_contract(synthetic_campaign, synthetic_fits,
+                                                             assert_documented, assert_cf_compliant,
+                                                             tmp_path):
+    assert_documented(synthetic_fits, "fits.nc")
+    assert_documented(synthetic_campaign, "campaign.nc")
+    assert_cf_compliant(campaign.write_campaign(synthetic_campaign, tmp_path / "campaign.nc"))
+    assert_cf_compliant(fits.write_fits(synthetic_fits, tmp_path / "fits.nc"))

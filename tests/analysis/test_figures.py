@@ -110,3 +110,26 @@ def test_the_fitted_curve_of_fig3_is_eq2_with_the_fitted_constants(monkeypatch, 
     consts = [float(synthetic_fits[n]) for n in ("mu_c", "delta_mu", "b")]
     np.testing.assert_allclose(y, rheology.mu_of_Im(np.asarray(x), *consts), rtol=1e-12)
     plt.close(figure)
+
+
+def test_without_fits_each_figure_draws_its_own_data_and_says_what_it_lacks(
+        monkeypatch, tmp_path, synthetic_campaign):
+    """Five cases: too few to fit. Each of Figs. 2-6 still draws its own quantities (five
+    distinct files), with Im at the paper's alpha_v, and its title names why no curve is fitted."""
+    import hashlib
+
+    import xarray as xr
+
+    few = synthetic_campaign.isel(case=slice(0, 5))
+    failed = xr.Dataset(attrs={"fit_error": "alpha_v: 5 cases; need at least 7 to determine it"})
+    digests = set()
+    for fig in FIGURES:
+        path = fig(few, failed, tmp_path / f"{fig.__name__}.png")
+        digests.add(hashlib.sha256(path.read_bytes()).hexdigest())
+    assert len(digests) == len(FIGURES)
+    figure = drawn(monkeypatch, figures.fig3_collapse, few, failed)
+    assert "need at least 7" in figure._suptitle.get_text()
+    Im = rheology.visco_inertial_number(few["I"].values, few["Iv"].values, 2.0)
+    assert expected(Im, few["mu"].values) <= points(figure.get_axes()[0])
+    assert not any(line.get_label().startswith("fit") for line in figure.get_axes()[0].get_lines())
+    plt.close(figure)

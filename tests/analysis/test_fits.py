@@ -10,6 +10,7 @@ import csv
 
 import numpy as np
 import pytest
+import xarray as xr
 
 import _synthetic_cases as syn
 from simulator import rheology
@@ -277,3 +278,18 @@ def test_mu_slope_of_eq2_is_delta_mu_over_b(synthetic_fits):
     assert float(synthetic_fits["mu_slope"]) == pytest.approx(ratio, rel=1e-12)
     # paper's constants: 0.783 / 0.246 = 3.18
     assert abs(float(synthetic_fits["mu_slope"]) - 3.18) < 4 * float(synthetic_fits["mu_slope_err"])
+
+
+def test_the_tidy_table_has_one_row_per_constant_with_its_status(synthetic_fits):
+    import csv
+    import io
+    rows = list(csv.DictReader(io.StringIO(fits.tidy_table(synthetic_fits))))
+    assert [r["constant"] for r in rows] == [n for n in paper.PAPER if n in synthetic_fits]
+    mu_c = next(r for r in rows if r["constant"] == "mu_c")
+    assert mu_c["status"] == "fitted" and float(mu_c["value"]) == pytest.approx(float(synthetic_fits["mu_c"]), rel=1e-5)
+    assert float(mu_c["paper"]) == 0.28
+    failed = list(csv.DictReader(io.StringIO(fits.tidy_table(
+        xr.Dataset(attrs={"fit_error": 'too few cases, "7" needed'})))))
+    assert failed == [{"constant": "all", "status": "not fitted", "value": "", "err": "",
+                       "err_cov": "", "err_boot": "", "boot_lower": "", "boot_upper": "",
+                       "paper": "", "paper_err": "", "reason": "too few cases, '7' needed"}]

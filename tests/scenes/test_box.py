@@ -70,7 +70,8 @@ def test_outside_the_stability_window_is_refused_before_the_run(changes, fix):
     assert fix in str(err.value)
 
 
-def test_coupled_run_writes_per_grain_series_with_units(tmp_path):
+def test_coupled_run_writes_per_grain_series_with_units(tmp_path, assert_documented,
+                                                        assert_cf_compliant):
     cfg = config(snapshot_every=0.05)
     record = box.run(cfg, tmp_path, progress=silent)
     assert record["composition"] == "coupled" and record["n_sub"] >= 1
@@ -88,6 +89,10 @@ def test_coupled_run_writes_per_grain_series_with_units(tmp_path):
     snaps = xr.open_dataset(tmp_path / "snapshots.nc")
     assert snaps.ux.shape == (1, 64, 32) and np.isnan(snaps.ux.values).any()
     assert snaps.rho.attrs["units"] == "kg m-3"
+    assert_documented(ds, "timeseries.nc")
+    assert_documented(snaps, "snapshots.nc")
+    assert_cf_compliant(tmp_path / "timeseries.nc")
+    assert_cf_compliant(tmp_path / "snapshots.nc")
 
 
 def test_fluid_only_box_is_the_fluid_step_alone_and_grains_only_is_the_dem_alone(tmp_path):

@@ -102,3 +102,12 @@ def test_cli_run_reports_bad_key(tmp_path, capsys):
     assert main(["run", str(_yaml(tmp_path, "scene: dry_shear\nfoo: 1\n")),
                  "--out", str(tmp_path)]) == 2
     assert "unknown key 'foo'" in capsys.readouterr().err
+
+
+def test_the_dry_shears_files_follow_the_output_contract(short_run, assert_documented,
+                                                        assert_cf_compliant):
+    out, _ = short_run
+    for name in ("steady.nc", "timeseries.nc"):
+        with xr.open_dataset(out / name) as ds:
+            assert_documented(ds, name)
+        assert_cf_compliant(out / name)

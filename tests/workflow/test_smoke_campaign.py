@@ -44,21 +44,30 @@ def test_chain_produces_campaign_fits_and_report(smoke):
         assert (res / "report" / name).stat().st_size > 0
     statuses = [json.loads(p.read_text()) for p in (res / "cases").glob("*/status.json")]
     assert len(statuses) == 6 and all(s["status"] == "ok" for s in statuses)
+    # every case's picture, and the gallery of the config's cases
+    for folder in (res / "cases").iterdir():
+        assert (folder / "snapshot.png").read_bytes()[:4] == b"\x89PNG", folder.name
+    gallery = yaml.safe_load(smoke[1].read_text())["gallery"]
+    assert sorted(p.stem for p in (res / "report" / "gallery").glob("*.png")) == sorted(gallery)
 
 
 def test_rerunning_one_case_touches_only_it_and_its_consumers(smoke):
     root, cfg = smoke
-    replicated = set(yaml.safe_load(cfg.read_text())["replicates"]["cases"])
+    conf = yaml.safe_load(cfg.read_text())
+    replicated, gallery = set(conf["replicates"]["cases"]), set(conf["gallery"])
     for status in sorted((root / "results" / "cases").glob("*/status.json")):
         proc = snakemake("-n", "--cores", "2", "--configfile", str(cfg), "--forcerun", str(status),
                          "--quiet", "rules")
         assert proc.returncode == 0, proc.stderr
         counts = {line.split()[0]: int(line.split()[1]) for line in proc.stdout.splitlines()
                   if len(line.split()) == 2 and line.split()[1].isdigit()}
-        # a replicated case also feeds the run-to-run scatter, and through it the fits
-        scatter = {"scatter": 1} if status.parent.name in replicated else {}
+        # its picture; a replicated case also feeds the run-to-run scatter (and through it
+        # the fits), a gallery case the report's gallery
+        extra = {"case_picture": 1}
+        extra.update({"scatter": 1} if status.parent.name in replicated else {})
+        extra.update({"gallery_picture": 1} if status.parent.name in gallery else {})
         assert counts == {"simulate": 1, "aggregate": 1, "fit": 1, "report": 1, "all": 1,
-                          **scatter, "total": 5 + len(scatter)}, status.parent.name
+                          **extra, "total": 5 + len(extra)}, status.parent.name
 
 
 def test_html_report_renders_the_registered_figures(smoke):
@@ -68,3 +77,26 @@ def test_html_report_renders_the_registered_figures(smoke):
     assert proc.returncode == 0, proc.stderr[-3000:]
     text = html.read_text(errors="ignore")
     assert html.stat().st_size > 10_000 and "fig3_collapse" in text and "Rheology" in text
+    assert "Gallery" in text
+
+
+def test_the_smoke_report_has_five_distinct_figures_and_captions_from_its_own_files(smoke):
+    """The smoke campaign cannot be fitted (too few steady cases): its five figures still
+    differ (each draws its own quantities), and each caption says what this run gives, filled
+    from its own files: the case count and the fits' reason, never an earlier run's numbers."""
+    import hashlib
+
+    from simulator.analysis.captions import caption_values, fill
+    from simulator.analysis.campaign import open_campaign
+    from simulator.analysis.fits import open_fits
+
+    res = smoke[0] / "results"
+    figures = sorted((res / "report").glob("fig*.png"))
+    assert len(figures) == 5
+    assert len({hashlib.sha256(p.read_bytes()).hexdigest() for p in figures}) == 5
+    values = caption_values(open_campaign(res / "campaign.nc"), open_fits(res / "fits.nc"))
+    for caption in sorted((res / "report" / "captions").glob("*.rst")):
+        template = (ROOT / "workflow" / "report" / caption.name).read_text()
+        assert caption.read_text() == fill(template, values), caption.name
+    constants = (res / "report" / "captions" / "constants.rst").read_text()
+    assert f"of {values['n_cases']} cases" in constants

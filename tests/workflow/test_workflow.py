@@ -23,7 +23,7 @@ def snakemake(*args, cwd=ROOT):
 def test_schema_mirrors_the_case_settings():
     """Each settings block of the workflow schema is what simulator.cases.settings_schema()
     generates from the dataclasses (keys, types, defaults, descriptions, enum values); after a
-    change to the settings, paste its YAML into the schema."""
+    change to the settings, simulator.cases.update_schema_file rewrites them."""
     schema = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
     for kind, block in settings_schema().items():
         assert schema["properties"][kind] == block, kind

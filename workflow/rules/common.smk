@@ -40,6 +40,10 @@ def case_dir(case):
     return f"{RESULTS}/cases/{case}"
 
 
+_unknown = [c for c in config["gallery"] if c not in CASES]
+if _unknown:
+    raise ValueError(f"config key gallery: {_unknown} are not cases of {config['cases']}")
+
 REPLICATE_SEEDS = [int(s) for s in config["replicates"]["seeds"]]
 REPLICATE_CASES = list(config["replicates"]["cases"])
 _unknown = [c for c in REPLICATE_CASES if c not in CASES]

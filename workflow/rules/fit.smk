@@ -3,7 +3,8 @@ rule fit:
         campaign=rules.aggregate.output[0],
         scatter=rules.scatter.output[0],
     output:
-        f"{RESULTS}/fits.nc",
+        nc=f"{RESULTS}/fits.nc",
+        csv=f"{RESULTS}/fits.csv",
     log:
         f"{RESULTS}/logs/fit.log",
     params:

@@ -127,6 +127,13 @@ properties:
         type: integer
         default: 5
         description: grain layers next to each wall left out of the control volume
+      snapshot_strain:
+        type:
+        - number
+        - 'null'
+        default: null
+        description: 'strain between two snapshots of the grains, contacts and fluid fields (snapshots/,
+          for python -m simulator movie); null: only the final one (snapshot.nc)'
   setup:
     type: object
     default: {}
@@ -209,6 +216,12 @@ properties:
         items: {type: integer, minimum: 0}
         default: []
         description: the seeds of the extra packings (distinct, none equal to setup.seed)
+  gallery:
+    type: array
+    items: {type: string}
+    default: []
+    description: case keys whose pictures (the grains, force chains and fluid at the end of the
+      run) the report shows; every case folder holds its own snapshot.png
   resources:
     type: object
     default: {}

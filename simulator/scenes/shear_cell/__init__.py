@@ -11,13 +11,18 @@ measured. One concern per module, in the order a run uses them:
 - :mod:`.measure`    the samples and the stability records;
 - :mod:`.loop`       the checkpointed run loop (:func:`run`);
 - :mod:`.outputs`    the steady-state statistics and the files;
-- :mod:`.estimate`   the plan and cost of a case without running it (:func:`check`).
+- :mod:`.estimate`   the plan and cost of a case without running it (:func:`check`, and as
+  numbers :func:`preview`).
+
+(The package binds only names that are no submodule's: ``run`` and ``check`` are functions of
+:mod:`.loop` and :mod:`.estimate`.)
 """
 from __future__ import annotations
 
 from simulator.scenes.interface import Scene
-from simulator.scenes.shear_cell.estimate import check
+from simulator.scenes.shear_cell.estimate import check, preview
 from simulator.scenes.shear_cell.loop import run
 from simulator.scenes.shear_cell.settings import case_from_mapping
 
-SCENE = Scene(name="shear_cell", load=case_from_mapping, check=check, run=run, resumable=True)
+SCENE = Scene(name="shear_cell", load=case_from_mapping, check=check, run=run, resumable=True,
+              plan=preview)

@@ -10,9 +10,9 @@ from simulator.scenes.shear_cell.plan import plan_lattice, planned_column_height
 from simulator.scenes.shear_cell.settings import Case
 
 
-def check(case: Case) -> str:
-    """Lattice, margins, DEM sub-steps and an estimated cost; raises the refusal
-    (StabilityError) when the case is outside the window.
+def preview(case: Case) -> dict:
+    """Lattice, margins, DEM sub-steps and an estimated cost, as numbers (SI); raises the
+    refusal (StabilityError) when the case is outside the window.
 
     The column height is :func:`planned_column_height` (``run`` uses the compacted or
     stretched height, a few percent different); the cost uses the coupled rate of
@@ -23,20 +23,34 @@ def check(case: Case) -> str:
     dt = lat.units.dt_si
     mass = ph.rho_s * math.pi * ph.d_mean**2 / 4  # mean grain, per unit depth
     t_c = ct.contact_duration(m.stiffness_ratio * ph.sigma_s, 0.5 * mass, m.restitution)
-    n_sub = max(1, math.ceil(dt / (DEFAULT_DT_FRACTION * t_c)))
-    strain = run.planned_strain
-    steps = int(math.ceil(strain / (ph.gamma_dot * dt)))
+    steps = int(math.ceil(run.planned_strain / (ph.gamma_dot * dt)))
     seconds = cost.lattice_seconds(nx * ny, steps, coupled=True)
-    most = seconds * run.max_strain / strain
+    return dict(scene="shear_cell", case=case.key, n_grains=case.setup.n_grains,
+                d_over_dx=case.resolution.d_over_dx, length_x_d=case.setup.length_x_d,
+                fluid_height_m=height, column_height_m=column, start_phi=phi0, nx=nx, ny=ny,
+                dx_m=lat.units.dx_si, dt_s=dt, tau=lat.tau, mach=lat.mach, margins=lat.margins,
+                dem_substeps=max(1, math.ceil(dt / (DEFAULT_DT_FRACTION * t_c))),
+                contact_time_s=t_c, planned_strain=run.planned_strain,
+                planned_lattice_steps=steps, max_strain=run.max_strain,
+                estimated_one_core_s=seconds,
+                estimated_one_core_s_at_most=seconds * run.max_strain / run.planned_strain)
+
+
+def check(case: Case) -> str:
+    """:func:`preview` as text."""
+    p = preview(case)
     return "\n".join([
-        f"shear_cell {case.key}: {case.setup.n_grains} grains, d/dx = "
-        f"{case.resolution.d_over_dx:g}, cell {case.setup.length_x_d:g} d long, fluid "
-        f"{height:.4g} m high (column ~{column:.4g} m"
-        + ("" if phi0 is None else f", stretched to the start Phi = {phi0:.4f} of eq. 3") + ")",
-        f"lattice: {nx} x {ny} nodes, dx = {lat.units.dx_si:.4g} m, dt = {dt:.4g} s, tau = "
-        f"{lat.tau:.4f}, Mach = {lat.mach:.4f}",
-        "margins: " + ", ".join(f"{k} = {v:.4g}" for k, v in lat.margins.items()),
-        f"DEM: ~{n_sub} sub-steps per lattice step (t_c = {t_c:.4g} s of two mean grains)",
-        f"run: {strain:g} strain = {steps} lattice steps (longer, up to {run.max_strain:g} "
-        f"strain, until steady); estimated cost ~{seconds:.3g} s (at most ~{most:.3g} s) on one "
-        f"core ({cost.rates_text()})"])
+        f"shear_cell {p['case']}: {p['n_grains']} grains, d/dx = {p['d_over_dx']:g}, cell "
+        f"{p['length_x_d']:g} d long, fluid {p['fluid_height_m']:.4g} m high (column "
+        f"~{p['column_height_m']:.4g} m"
+        + ("" if p["start_phi"] is None else f", stretched to the start Phi = {p['start_phi']:.4f} of eq. 3")
+        + ")",
+        f"lattice: {p['nx']} x {p['ny']} nodes, dx = {p['dx_m']:.4g} m, dt = {p['dt_s']:.4g} s, "
+        f"tau = {p['tau']:.4f}, Mach = {p['mach']:.4f}",
+        "margins: " + ", ".join(f"{k} = {v:.4g}" for k, v in p["margins"].items()),
+        f"DEM: ~{p['dem_substeps']} sub-steps per lattice step (t_c = {p['contact_time_s']:.4g} s "
+        "of two mean grains)",
+        f"run: {p['planned_strain']:g} strain = {p['planned_lattice_steps']} lattice steps (longer, "
+        f"up to {p['max_strain']:g} strain, until steady); estimated cost "
+        f"~{p['estimated_one_core_s']:.3g} s (at most ~{p['estimated_one_core_s_at_most']:.3g} s) "
+        f"on one core ({cost.rates_text()})"])

@@ -24,6 +24,7 @@ from simulator.scenes.shear_cell import measure, outputs
 from simulator.scenes.shear_cell.boundaries import clear_fluid_from
 from simulator.scenes.shear_cell.plan import Cell, build
 from simulator.scenes.shear_cell.settings import Case
+from simulator.scenes.shear_cell.snapshot import write_snapshot
 
 #: strain between two steady tests once the planned length is run
 STEADY_CHECK_STRAIN = 0.5
@@ -43,9 +44,11 @@ class Progressing:
 
 @dataclass(frozen=True)
 class Shearing:
-    """The steps of the run loop for one built cell: advance a sample, and ask if it is steady."""
+    """The steps of the run loop for one built cell: advance a sample (and write the snapshots
+    ``run.snapshot_strain`` asks for), and ask if it is steady."""
 
     cell: Cell
+    out_dir: Path
 
     @property
     def strain_per_step(self) -> float:
@@ -67,7 +70,20 @@ class Shearing:
             row["strain"] = s.step * self.strain_per_step
             row["time"] = s.step * c.units.dt_si
             rows.append(row)
+            self.snapshot_if_due(c, s, len(rows))
         return Progressing(c, s, tuple(rows))
+
+    def snapshot_if_due(self, c: coupled.Coupling, s: coupled.CoupledState, n_rows: int) -> None:
+        """Write snapshots/strain_<k>.nc where sample ``n_rows`` is the first past the k-th
+        multiple of ``run.snapshot_strain`` (a resumed run writes the same files again)."""
+        every = self.cell.case.run.snapshot_strain
+        if every is None:
+            return
+        per_sample = self.cell.case.run.sample_strain
+        k, k_before = int(n_rows * per_sample / every + 1e-9), int((n_rows - 1) * per_sample / every + 1e-9)
+        if k > k_before:
+            write_snapshot(c, s, s.step * self.strain_per_step, outputs.case_attrs(self.cell.case),
+                           self.out_dir / "snapshots" / f"strain_{k:04d}.nc")
 
     def steady_now(self, p: Progressing) -> bool:
         """Past the planned length, every STEADY_CHECK_STRAIN: has the steady test passed?"""
@@ -84,13 +100,16 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=to_stder
     """Build, shear to steady state, and write timeseries.nc, steady.nc and run.json; a run
     stopped by a guard writes failure.json and raises."""
     out_dir, t_start = Path(out_dir), time.perf_counter()
+    progress(f"shear_cell {case.key}: compacting the packing (a first run also compiles the "
+             "kernels, about half a minute; later runs load them from Numba's cache)")
     cell = build(case, progress)
-    shearing = Shearing(cell)
+    shearing = Shearing(cell, out_dir)
     start = measure.start_record(cell)  # before the first step changes the state in place
     ny, nx = cell.shape
     bar = runner.Progress(case.key, cell.n_samples, unit="strain", emit=progress,
                           unit_per_step=cell.steps_per_sample * shearing.strain_per_step,
-                          nodes=nx * ny * cell.steps_per_sample)
+                          nodes=nx * ny * cell.steps_per_sample, count="sample",
+                          upper_bound=True)
     checkpoint = out_dir / "checkpoint.pkl"
     t_run = time.perf_counter()
     done = runner.run_steps(
@@ -100,6 +119,8 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=to_stder
         progress=bar, until=shearing.steady_now,
         on_error=partial(_keep_failure, cell, start, t_run, out_dir))
     shear_wall = time.perf_counter() - t_run
+    write_snapshot(done.coupling, done.state, done.rows[-1]["strain"], outputs.case_attrs(case),
+                   out_dir / "snapshot.nc")
     record = outputs.write_results(cell, start, done.rows, done.state.step,
                                    time.perf_counter() - t_start, shear_wall, out_dir)
     checkpoint.unlink(missing_ok=True)  # the result is complete

@@ -58,7 +58,8 @@ def steady_dataset(ts: dict, case: Case, start_state: dict, costs: dict):
                                   "constants; NaN for the compacted start)"),
              **costs}
     stats = steady.window_statistics(ts, QUANTITIES, start)
-    return io.statistics_dataset(stats, QUANTITIES, extra, case_attrs(case))
+    return io.statistics_dataset(stats, QUANTITIES, extra, case_attrs(case),
+                                 (float(ts["time"][start]), float(ts["time"][-1])))
 
 
 def write_results(cell: Cell, start: dict, rows: tuple, lbm_steps: int, wall_s: float,

@@ -174,6 +174,10 @@ class Run:
     sample_strain: float = described(0.02, "strain between two samples of the time series")
     excluded_layers: int = described(5, "grain layers next to each wall left out of the control "
                                      "volume")
+    snapshot_strain: float | None = described(None, "strain between two snapshots of the grains, "
+                                              "contacts and fluid fields (snapshots/, for "
+                                              "python -m simulator movie); null: only the final "
+                                              "one (snapshot.nc)")
 
     def __post_init__(self):
         _positive(self, "averaging_strain", "sample_strain")
@@ -181,6 +185,8 @@ class Run:
         if not (isinstance(self.excluded_layers, int) and self.excluded_layers >= 0):
             raise ValueError(f"key 'excluded_layers' must be an integer >= 0, got "
                              f"{self.excluded_layers!r}")
+        if self.snapshot_strain is not None:
+            _positive(self, "snapshot_strain")
         if not self.max_strain >= self.planned_strain:
             raise ValueError(f"key 'max_strain' = {self.max_strain!r} is below ramp + transient + "
                              f"averaging = {self.planned_strain:g}: raise it or shorten those")

@@ -60,7 +60,8 @@ def reference(tmp_path_factory):
 
 def test_outputs_follow_the_data_contract(reference):
     out = reference / "out"
-    assert sorted(p.name for p in out.iterdir()) == ["run.json", "steady.nc", "timeseries.nc"]
+    assert sorted(p.name for p in out.iterdir()) == ["run.json", "snapshot.nc", "steady.nc",
+                                                     "timeseries.nc"]
     ds = xr.open_dataset(out / "steady.nc")
     for name in layout.REQUIRED:
         for suffix in ("", "_std", "_sem"):
@@ -340,3 +341,41 @@ def test_two_starts_of_one_packing_end_near_the_same_state(tmp_path):
     assert abs(end["default"] - end["loose"]) < 0.5 * (start["default"] - start["loose"])  # ... the ends not
     assert float(ends["loose"]["sigma_n"]) / 50.0 < 0.8 and int(ends["loose"]["steady"]) == 0
     assert float(ends["default"]["sigma_n"]) / 50.0 > 0.8
+
+
+def test_a_cases_files_follow_the_output_contract_and_cf(reference, assert_documented,
+                                                          assert_cf_compliant):
+    for name in ("steady.nc", "timeseries.nc", "snapshot.nc"):
+        with xr.open_dataset(reference / "out" / name) as ds:
+            assert_documented(ds, name)
+            assert ds.attrs["references"].endswith("10.1103/PhysRevE.96.012901")
+        assert_cf_compliant(reference / "out" / name)
+    with xr.open_dataset(reference / "out" / "steady.nc") as ds:
+        assert ds["phi"].attrs["ancillary_variables"] == "phi_std phi_sem"
+        assert ds["steady"].attrs["flag_meanings"] == "not_steady steady"
+        assert ds["time"].attrs["long_name"].startswith("middle of the averaging window")
+
+
+def test_snapshots_along_the_run_make_a_picture_and_a_movie(tmp_path):
+    """run.snapshot_strain writes snapshots/strain_<k>.nc every that many strains; the final
+    state is snapshot.nc, whose grains are the run's own and whose picture the workflow draws;
+    python -m simulator movie animates the snapshots."""
+    from simulator.analysis import pictures
+
+    case = write_case(tmp_path / "case.yaml", snapshot_strain=0.5)
+    proc = run(case, "--out", tmp_path / "out")
+    assert proc.returncode == 0, proc.stderr
+    frames = sorted((tmp_path / "out" / "snapshots").glob("strain_*.nc"))
+    assert [f.name for f in frames] == ["strain_0001.nc", "strain_0002.nc", "strain_0003.nc"]
+    with xr.open_dataset(frames[1]) as snap:
+        assert snap.attrs["strain"] == pytest.approx(1.0, abs=0.05)
+        assert snap.sizes["grain"] > 60 and snap.sizes["contact"] > 0
+        assert np.isnan(snap["fluid_ux"].values).any() and np.isfinite(snap["fluid_ux"].values).any()
+    with xr.open_dataset(tmp_path / "out" / "snapshot.nc") as final:
+        assert final.attrs["strain"] == pytest.approx(1.5, abs=0.05)
+    png = pictures.picture(tmp_path / "out" / "snapshot.nc", tmp_path / "snapshot.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    movie = subprocess.run([sys.executable, "-m", "simulator", "movie", str(tmp_path / "out")],
+                           capture_output=True, text=True, timeout=300)
+    assert movie.returncode == 0, movie.stderr
+    assert (tmp_path / "out" / "movie.gif").read_bytes()[:6] == b"GIF89a"
