@@ -11,7 +11,6 @@ import enum
 import typing
 from pathlib import Path
 
-import pandas as pd
 import yaml
 
 from simulator.config import ConfigError, choices, from_mapping, plain
@@ -36,19 +35,47 @@ def shared_settings(config: dict) -> dict:
 
 
 def load_case_table(path, rho_f: float, d_mean: float) -> dict[str, Physical]:
-    """Case table -> {case key: Physical}; refuses missing columns and a case listed twice."""
-    table = pd.read_csv(path, sep="\t", comment="#", dtype={"group": str})
-    missing = [c for c in CASE_COLUMNS if c not in table.columns]
-    if missing:
-        raise ConfigError(f"{path}: missing column(s) {missing}; expected {list(CASE_COLUMNS)}")
+    """Case table -> {case key: Physical}. A tab-separated file: a header of the
+    :data:`CASE_COLUMNS` (in any order), one case per line; ``#`` starts a comment. Errors name
+    the file, the line and the column (ConfigError)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"case table {path}: no such file (config key 'cases')")
+    lines = [(n, line.split("#", 1)[0].rstrip("\r\n")) for n, line in
+             enumerate(path.read_text().splitlines(), 1)]
+    lines = [(n, line) for n, line in lines if line.strip()]
+    if not lines:
+        raise ConfigError(f"{path}: no header line; expected the tab-separated columns "
+                          f"{list(CASE_COLUMNS)}")
+    n_header, header_line = lines[0]
+    header = [h.strip() for h in header_line.split("\t")]
+    tabs = " (columns are separated by tabs, not spaces)" if len(header) == 1 and " " in header_line.strip() else ""
+    missing = [c for c in CASE_COLUMNS if c not in header]
+    unknown = [c for c in header if c not in CASE_COLUMNS]
+    if missing or unknown:
+        raise ConfigError(f"{path}, line {n_header} (header): missing column(s) {missing}, unknown "
+                          f"{unknown}; expected {list(CASE_COLUMNS)}{tabs}")
     cases = {}
-    for row in table.itertuples(index=False):
-        physical = Physical(eta_f=float(row.eta_f), gamma_dot=float(row.gamma_dot),
-                            sigma_s=float(row.sigma_s), density_ratio=float(row.density_ratio),
-                            rho_f=float(rho_f), d_mean=float(d_mean), group=str(row.group))
+    for n, line in lines[1:]:
+        cells = [c.strip() for c in line.split("\t")]
+        where = f"{path}, line {n}"
+        if len(cells) != len(header):
+            raise ConfigError(f"{where}: {len(cells)} field(s), the header has {len(header)} "
+                              "(columns are separated by tabs, not spaces)")
+        row = dict(zip(header, cells))
+        values = {}
+        for column in CASE_COLUMNS[1:]:
+            try:
+                values[column] = float(row[column])
+            except ValueError:
+                raise ConfigError(f"{where}, column {column}: {row[column]!r} is not a number") from None
+        try:
+            physical = Physical(**values, rho_f=float(rho_f), d_mean=float(d_mean), group=row["group"])
+        except ValueError as err:
+            raise ConfigError(f"{where}: {err}") from None
         key = case_key(physical)
         if key in cases:
-            raise ConfigError(f"{path}: case {key} is listed twice")
+            raise ConfigError(f"{where}: case {key} is listed twice")
         cases[key] = physical
     return cases
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
 import importlib
 import json
 import sys
@@ -15,13 +16,15 @@ import time
 from pathlib import Path
 
 import simulator
+from simulator import interrupt, outdir
 from simulator.analysis import pictures
 from simulator.analysis.compare import compare_campaigns
 from simulator.config import ConfigError
 from simulator.coupling.step import GUARD_ERRORS
 from simulator.io import write_json
-from simulator.runner import CheckpointError
+from simulator.runner import CheckpointError, peek_checkpoint
 from simulator.scenes import load_scene
+from simulator.scenes.interface import to_stderr
 from simulator.threads import use_threads
 from simulator.units import StabilityError
 
@@ -35,21 +38,56 @@ BENCHMARKS = {
 
 
 # Refused: nothing ran, the input must change. Failed: the run started and was stopped by a
-# monitor. Anything else is a bug and propagates with its traceback.
+# monitor. Unwritable: an output could not be written (OSError: permissions, a read-only or
+# full disk). Interrupted: SIGINT or SIGTERM. Anything else is a bug and propagates with its
+# traceback.
 REFUSED = (ConfigError, StabilityError, CheckpointError)
 FAILED = GUARD_ERRORS
-EXIT_REFUSED, EXIT_FAILED = 2, 3
+EXIT_REFUSED, EXIT_FAILED, EXIT_UNWRITABLE = 2, 3, 4
 EXIT_CODES = ("exit status: 0 done; 2 refused (nothing ran: the message names the key or bound and "
               "the fix); 3 stopped by a run-time guard (the message names the step and the "
-              "quantity; a shear cell keeps its record so far in failure.json)")
+              "quantity; a shear cell keeps its record so far in failure.json); 4 an output "
+              "could not be written (the message names the path; a shear cell keeps its "
+              "checkpoint: fix the cause, then --resume); 130 / 143 interrupted by SIGINT / "
+              "SIGTERM (a shear cell writes a checkpoint first: rerun with --resume)")
 
 
 def run_scene(scene_file: str, out_dir: str, threads: int = 1, resume: bool = False,
-              checkpoint_every_s: float | None = None):
-    """Validate and run one scene file; raises REFUSED or FAILED exceptions (see above)."""
+              force: bool = False, checkpoint_every_s: float | None = None, progress=to_stderr):
+    """Validate and run one scene file; raises REFUSED or FAILED exceptions, OSError or
+    Interrupted (see above)."""
     use_threads(threads)
     scene, config = load_scene(scene_file)
-    return scene.start(config, out_dir, resume=resume, checkpoint_every_s=checkpoint_every_s)
+    return scene.start(config, out_dir, resume=resume, force=force, progress=progress,
+                       checkpoint_every_s=checkpoint_every_s)
+
+
+def unwritable(err: OSError) -> str:
+    """One line for an OSError: what failed, on which path."""
+    path = f" {err.filename}" if err.filename else ""
+    reason = err.strerror or str(err)
+    name = errno.errorcode.get(err.errno, "") if err.errno else ""
+    return f"cannot write{path}: {reason}" + (f" ({name})" if name else "")
+
+
+def resume_or_start(case_file: str, out_dir: str) -> tuple[bool, str]:
+    """For a workflow job: resume when ``out_dir`` holds a checkpoint of this very case and
+    version, else start over (a checkpoint of another configuration is deleted); returns
+    (resume, the line to log)."""
+    scene, config = load_scene(case_file)
+    if not scene.resumable:
+        return False, "fresh start"
+    try:
+        header = peek_checkpoint(Path(out_dir) / outdir.CHECKPOINT)
+    except CheckpointError as err:
+        return False, f"fresh start ({err})"
+    if header is None:
+        return False, "fresh start"
+    if header["fingerprint"] == scene.fingerprint(config):
+        ended = ", ".join(seg.ended for seg in header["segments"])
+        return True, (f"resuming from the checkpoint at {header['where']} (earlier attempts "
+                      f"ended: {ended})")
+    return False, "fresh start (the checkpoint there belongs to another case or version)"
 
 
 def summary_line(record: dict, out_dir) -> str:
@@ -72,18 +110,32 @@ def simulate_job(case_file: str, out_dir: str, status_path: str, log_path: str, 
 
     A refused or failed case is a result of the campaign, not a crash of it: its status
     (``refused`` or ``failed``), message and log path are written and the job succeeds, so the
-    other cases and the report go on (the report lists it). A bug still raises.
+    other cases and the report go on (the report lists it). A job whose folder holds a
+    checkpoint of the same case resumes it (a job killed at a time limit, then retried). An
+    interrupted job (SIGINT, SIGTERM: checkpoint written) or one that cannot write its outputs
+    writes no status and exits with the code of :func:`main` (130, 143, 4), so that the
+    workflow engine reruns it; a bug still raises.
     """
     Path(log_path).parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    with open(log_path, "w") as log, contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+    with open(log_path, "a") as log, contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+        print(f"--- job started (simulator {simulator.__version__})", flush=True)
         try:
-            run_scene(case_file, out_dir, threads=threads)
+            with interrupt.catching():
+                resume, how = resume_or_start(case_file, out_dir)
+                print(how, flush=True)
+                run_scene(case_file, out_dir, threads=threads, resume=resume, force=not resume)
             status, message = "ok", ""
         except REFUSED as err:
             status, message = "refused", str(err)
         except FAILED as err:
             status, message = "failed", str(err)
+        except interrupt.Interrupted as err:
+            print(f"interrupted: {err}", flush=True)
+            raise SystemExit(err.exit_code) from None
+        except OSError as err:
+            print(f"error: {unwritable(err)}", flush=True)
+            raise SystemExit(EXIT_UNWRITABLE) from None
         print(f"status: {status} {message}".rstrip(), file=log)
     record = {"case": Path(out_dir).name, "status": status, "message": message,
               "log": str(log_path), "wall_time": time.perf_counter() - t0}
@@ -106,6 +158,8 @@ def _build_parser() -> argparse.ArgumentParser:
     run.add_argument("--threads", type=int, default=1, help="Numba threads")
     run.add_argument("--resume", action="store_true",
                      help="continue a killed run from its last checkpoint in --out")
+    run.add_argument("--force", action="store_true",
+                     help="start over in an --out folder that holds a checkpoint (deletes it)")
     run.add_argument("--checkpoint-every", type=float, default=None, metavar="SECONDS",
                      help="seconds between checkpoints of a scene that writes them (none: the "
                      "scene's, 180 for the shear cell; 0: after every sample)")
@@ -140,14 +194,22 @@ def main(argv: list[str] | None = None) -> int:
     args = _build_parser().parse_args(argv)
     if args.command == "run":
         try:
-            record = run_scene(args.scene_file, args.out, threads=args.threads,
-                               resume=args.resume, checkpoint_every_s=args.checkpoint_every)
+            with interrupt.catching():
+                record = run_scene(args.scene_file, args.out, threads=args.threads,
+                                   resume=args.resume, force=args.force,
+                                   checkpoint_every_s=args.checkpoint_every)
         except REFUSED as err:
             print(f"refused: {err}", file=sys.stderr)
             return EXIT_REFUSED
         except FAILED as err:
             print(f"failed: {err}", file=sys.stderr)
             return EXIT_FAILED
+        except interrupt.Interrupted as err:
+            print(f"{err}", file=sys.stderr)
+            return err.exit_code
+        except OSError as err:
+            print(f"error: {unwritable(err)}", file=sys.stderr)
+            return EXIT_UNWRITABLE
         print(summary_line(record, args.out), file=sys.stderr)
         if args.json:
             print(json.dumps(record, default=float))

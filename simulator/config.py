@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import re
 import types
 import typing
 
@@ -27,6 +28,10 @@ def described(default, description: str):
 def choices(enum_type: type[enum.Enum]) -> list[str]:
     """The values a field of ``enum_type`` accepts, in declaration order."""
     return [member.value for member in enum_type]
+
+
+#: a decimal number as text, with or without an exponent (not nan or inf)
+NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 
 
 def _coerce(value, tp, key):
@@ -52,6 +57,8 @@ def _coerce(value, tp, key):
             raise ConfigError(f"key {key!r}: expected an integer, got {value!r}")
         return value
     if tp is float:
+        if isinstance(value, str) and NUMBER.fullmatch(value.strip()):
+            return float(value)  # YAML 1.1 reads 1.0e3 and 1e3 (no sign in the exponent) as text
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"key {key!r}: expected a number, got {value!r}")
         return float(value)
@@ -84,7 +91,17 @@ def from_mapping(cls, mapping: dict, where: str = ""):
     except ConfigError:
         raise
     except (ValueError, TypeError) as err:
-        raise ConfigError(f"{where}{err}") from err
+        raise ConfigError(_with_path(str(err), where, fields)) from err
+
+
+def _with_path(message: str, where: str, names) -> str:
+    """The message of a value refused by ``__post_init__`` with its keys as full paths
+    (``key 'gap_d'`` -> ``key 'resolution.gap_d'``); one that names no key says where it is."""
+    if not where:
+        return message
+    pattern = re.compile(r"'(%s)'" % "|".join(map(re.escape, sorted(names, key=len, reverse=True))))
+    qualified, n = pattern.subn(lambda m: f"'{where}{m.group(1)}'", message)
+    return qualified if n else f"{where.rstrip('.')}: {message}"
 
 
 def plain(value):

@@ -1,29 +1,40 @@
-"""Long runs that behave: progress on stderr, periodic checkpoints, resume, wall-time record.
+"""Long runs that behave: progress, checkpoints, resume, interruption, and a record of segments.
 
 A scene hands :func:`run_steps` its state (any picklable object: frozen dataclasses of arrays),
 a function ``advance(state, n) -> state`` and the number of steps. The loop advances in chunks,
 prints a progress line (steps, strain or time, throughput, ETA) at most every
-``progress_every_s`` seconds, and writes a checkpoint every ``checkpoint_every_s`` seconds
-(atomically: a killed job leaves the previous checkpoint intact). ``resume=True`` continues
-from the checkpoint; since ``advance`` is deterministic and chunking does not change the
-sequence of steps, a resumed run ends bitwise equal to an uninterrupted one (tested).
+``progress_every_s`` seconds, and writes a checkpoint every ``checkpoint_every_s`` seconds and
+once more at its end (atomically: a killed job leaves the previous checkpoint intact).
+``resume=True`` continues from the checkpoint; since ``advance`` is deterministic and chunking
+does not change the sequence of steps, a resumed run ends bitwise equal to an uninterrupted one
+(tested). SIGINT or SIGTERM (:mod:`simulator.interrupt`) ends the loop at the next chunk
+boundary with a checkpoint and :class:`~simulator.interrupt.Interrupted`.
 
 A checkpoint records the ``fingerprint`` of the run (the case hash and the package version);
-resuming with another fingerprint is refused rather than silently mixing two configurations.
+resuming with another fingerprint is refused rather than silently mixing two configurations. It
+also records the :class:`Segment` s run so far (steps and wall time of each process that worked
+on the run), so that the wall time of a resumed run adds up over all of them. The file holds two
+pickles, a small header then the state, so that :func:`peek_checkpoint` reads the header alone.
 """
 from __future__ import annotations
 
+import dataclasses
+import errno
 import math
 import pickle
+import shutil
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+import numpy as np
+
+from simulator import interrupt
 from simulator.io import atomic_path
 
-CHECKPOINT_FORMAT = 1
+CHECKPOINT_FORMAT = 2
 
 
 class CheckpointError(RuntimeError):
@@ -31,34 +42,97 @@ class CheckpointError(RuntimeError):
 
 
 @dataclass(frozen=True)
+class Segment:
+    """One process's part of a run: the steps it kept (those of its last checkpoint, for a
+    process killed without one at its end), its wall time [s] from its start to then, the part
+    of it spent stepping, and how it ended ("done", "checkpoint" for one killed after its last
+    checkpoint, "SIGINT", "SIGTERM")."""
+
+    steps_from: int
+    steps_to: int
+    wall_s: float
+    stepping_s: float
+    ended: str
+
+
+@dataclass(frozen=True)
 class Checkpoint:
     steps_done: int
     state: Any
     fingerprint: str
+    segments: tuple = ()
+    where: str = ""
     format: int = CHECKPOINT_FORMAT
+
+    @property
+    def header(self) -> dict:
+        return {"format": self.format, "fingerprint": self.fingerprint,
+                "steps_done": self.steps_done, "where": self.where, "segments": self.segments}
 
 
 def save_checkpoint(path: str | Path, ckpt: Checkpoint) -> None:
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        pickle.dump(ckpt, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        pickle.dump(ckpt.header, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        pickle.dump(ckpt.state, fh, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+def peek_checkpoint(path: str | Path) -> dict | None:
+    """The header of the checkpoint at ``path`` (format, fingerprint, steps_done, where,
+    segments) without reading its state; None if there is none; CheckpointError if unreadable."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    try:
+        with open(path, "rb") as fh:
+            header = pickle.load(fh)
+    except Exception as err:  # a truncated or foreign file
+        raise CheckpointError(f"checkpoint {path} cannot be read ({err}); delete it to restart") from err
+    if not isinstance(header, dict) or header.get("format") != CHECKPOINT_FORMAT:
+        raise CheckpointError(f"checkpoint {path} has an unknown format (written by another "
+                              "version); delete it to restart")
+    return header
 
 
 def load_checkpoint(path: str | Path, fingerprint: str) -> Checkpoint:
     path = Path(path)
-    if not path.exists():
+    header = peek_checkpoint(path)
+    if header is None:
         raise CheckpointError(f"--resume: no checkpoint at {path}; run without --resume to start")
+    if header["fingerprint"] != fingerprint:
+        raise CheckpointError(
+            f"checkpoint {path} belongs to another run (fingerprint {header['fingerprint']!r}, "
+            f"this run {fingerprint!r}: case or code changed); delete it to restart")
     try:
         with open(path, "rb") as fh:
-            ckpt = pickle.load(fh)
-    except Exception as err:  # a truncated or foreign file
+            pickle.load(fh)
+            state = pickle.load(fh)
+    except Exception as err:
         raise CheckpointError(f"checkpoint {path} cannot be read ({err}); delete it to restart") from err
-    if not isinstance(ckpt, Checkpoint) or ckpt.format != CHECKPOINT_FORMAT:
-        raise CheckpointError(f"checkpoint {path} has an unknown format; delete it to restart")
-    if ckpt.fingerprint != fingerprint:
-        raise CheckpointError(
-            f"checkpoint {path} belongs to another run (fingerprint {ckpt.fingerprint!r}, this run "
-            f"{fingerprint!r}: case or code changed); delete it to restart")
-    return ckpt
+    return Checkpoint(header["steps_done"], state, fingerprint, tuple(header["segments"]),
+                      header["where"])
+
+
+def state_bytes(obj) -> int:
+    """The bytes of the arrays in ``obj`` (dataclasses, tuples, lists, dicts of arrays and
+    numbers): about the size of its checkpoint."""
+    if isinstance(obj, np.ndarray):
+        return obj.nbytes
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return sum(state_bytes(getattr(obj, f.name)) for f in dataclasses.fields(obj))
+    if isinstance(obj, (tuple, list)):
+        return sum(state_bytes(v) for v in obj)
+    if isinstance(obj, dict):
+        return sum(state_bytes(v) for v in obj.values())
+    return 8
+
+
+def require_space(folder: str | Path, needed_bytes: int, what: str) -> None:
+    """Refuse (OSError ENOSPC, naming the folder and the sizes) when ``folder``'s file system
+    has less free space than ``needed_bytes``."""
+    free = shutil.disk_usage(folder).free
+    if free < needed_bytes:
+        raise OSError(errno.ENOSPC, f"{free / 1e6:.1f} MB free, {what} needs about "
+                      f"{needed_bytes / 1e6:.1f} MB: free space or choose another --out", str(folder))
 
 
 def format_eta(seconds: float) -> str:
@@ -98,6 +172,12 @@ class Progress:
         self._start_steps = None
         self._printed = None
 
+    def where(self, steps_done: int) -> str:
+        """How far ``steps_done`` is, in the run's unit: ``strain 1.2 of at most 30``."""
+        most = "at most " if self.upper_bound else ""
+        return (f"{self.unit} {steps_done * self.unit_per_step:.4g} of {most}"
+                f"{self.total_steps * self.unit_per_step:.4g}")
+
     def __call__(self, steps_done: int, force: bool = False) -> None:
         now = time.perf_counter()
         if self._start_steps is None:
@@ -119,9 +199,7 @@ class Progress:
         else:
             speed = f"{rate:.0f} steps/s"
         pct = 100.0 * steps_done / max(self.total_steps, 1)
-        most = "at most " if self.upper_bound else ""
-        line = (f"{self.label}: {self.unit} {steps_done * self.unit_per_step:.4g} of {most}"
-                f"{self.total_steps * self.unit_per_step:.4g} ({pct:.1f} %), {self.count} "
+        line = (f"{self.label}: {self.where(steps_done)} ({pct:.1f} %), {self.count} "
                 f"{steps_done}/{self.total_steps}, {speed}, ETA {'<= ' if self.upper_bound else ''}"
                 f"{format_eta(eta)}")
         if self.emit is None:
@@ -135,7 +213,8 @@ def run_steps(state, advance: Callable[[Any, int], Any], n_steps: int, *, chunk:
               fingerprint: str = "", resume: bool = False, progress: Progress | None = None,
               on_chunk: Callable[[Any, int], None] | None = None,
               until: Callable[[Any], bool] | None = None,
-              on_error: Callable[[Any, Exception], None] | None = None):
+              on_error: Callable[[Any, Exception], None] | None = None,
+              segments: list | None = None, started_s: float | None = None):
     """Advance ``state`` by ``n_steps`` in chunks of ``chunk`` steps; returns the final state.
 
     ``until(state)``, asked after every chunk, ends the run early when it returns True (a run
@@ -147,36 +226,74 @@ def run_steps(state, advance: Callable[[Any, int], Any], n_steps: int, *, chunk:
     modify the state, so that chunking and resuming leave the result unchanged. With ``resume``,
     the state and the step count come from the checkpoint, and ``on_chunk`` sees only the
     chunks that remain (samples taken before the kill must be part of the state to survive).
+
+    ``segments``, a list, receives the :class:`Segment` s of the earlier processes of a resumed
+    run (from its checkpoint); ``started_s`` is the ``time.perf_counter()`` at which this
+    process started on the run (default: now), from which checkpoints count its wall time.
+    A SIGINT or SIGTERM kept by :mod:`simulator.interrupt` is answered at the next chunk
+    boundary: a checkpoint (where there is a path), then
+    :class:`~simulator.interrupt.Interrupted` saying where the run stopped.
     """
     if n_steps < 0 or chunk < 1:
         raise ValueError(f"n_steps={n_steps} must be >= 0 and chunk={chunk} >= 1")
-    done = 0
+    t_loop = time.perf_counter()
+    started_s = t_loop if started_s is None else started_s
+    done, earlier = 0, ()
     if resume:
         if checkpoint_path is None:
             raise CheckpointError("--resume needs a checkpoint path")
         ckpt = load_checkpoint(checkpoint_path, fingerprint)
-        state, done = ckpt.state, ckpt.steps_done
+        state, done, earlier = ckpt.state, ckpt.steps_done, ckpt.segments
+    if segments is not None:
+        segments.extend(earlier)
+    first = done
+
+    def where(steps: int) -> str:
+        return progress.where(steps) if progress is not None else f"step {steps} of {n_steps}"
+
+    def save(steps: int, ended: str) -> None:
+        now = time.perf_counter()
+        mine = Segment(first, steps, now - started_s, now - t_loop, ended)
+        save_checkpoint(checkpoint_path, Checkpoint(steps, state, fingerprint,
+                                                    (*earlier, mine), where(steps)))
+
     # A checkpoint is written before ``until`` is asked, so a run killed between the two must
     # ask it again on the resumed state, or it would run past the step where it stopped.
     stop = resume and until is not None and until(state)
-    last_save = time.perf_counter()
-    while done < n_steps and not stop:
-        k = min(chunk, n_steps - done)
-        try:
-            state = advance(state, k)
-        except Exception as err:
-            if on_error is not None:
-                on_error(state, err)
-            raise
-        done += k
-        if on_chunk is not None:
-            on_chunk(state, done)
-        if progress is not None:
-            progress(done)
-        if checkpoint_path is not None and time.perf_counter() - last_save >= checkpoint_every_s:
-            save_checkpoint(checkpoint_path, Checkpoint(done, state, fingerprint))
-            last_save = time.perf_counter()
-        stop = until is not None and until(state)
+    last_save, saved_at = time.perf_counter(), done
+    with interrupt.held():
+        while done < n_steps and not stop:
+            k = min(chunk, n_steps - done)
+            try:
+                state = advance(state, k)
+            except Exception as err:
+                if on_error is not None:
+                    on_error(state, err)
+                raise
+            done += k
+            if on_chunk is not None:
+                on_chunk(state, done)
+            if progress is not None:
+                progress(done)
+            signum = interrupt.pending()
+            if checkpoint_path is not None and (
+                    signum is not None or time.perf_counter() - last_save >= checkpoint_every_s):
+                save(done, "checkpoint" if signum is None else interrupt.SIGNALS[signum])
+                last_save, saved_at = time.perf_counter(), done
+            if signum is not None:
+                raise interrupt.Interrupted(signum, _interrupted(signum, where(done), checkpoint_path))
+            stop = until is not None and until(state)
+        # The end too, so that outputs that fail to be written (a full disk) lose no steps.
+        if checkpoint_path is not None and saved_at != done:
+            save(done, "checkpoint")
     if progress is not None:
         progress(done, force=True)
     return state
+
+
+def _interrupted(signum: int, where: str, checkpoint_path) -> str:
+    name = interrupt.SIGNALS[signum]
+    if checkpoint_path is None:
+        return f"interrupted by {name} at {where}; this run writes no checkpoint: run it again"
+    return (f"interrupted by {name} at {where}; checkpoint {checkpoint_path}: rerun the same "
+            "command with --resume to continue")

@@ -1,7 +1,11 @@
 """`python -m simulator run`: refusals exit with code 2, name the problem, and write nothing."""
 import json
+import shutil
 import subprocess
 import sys
+from pathlib import Path
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "config" / "examples"
 
 
 def run(*args):
@@ -49,6 +53,7 @@ def test_a_run_stopped_by_the_grain_guard_is_a_failed_case_not_a_crash(tmp_path,
         raise GrainInstabilityError("grain 114 unstable at lattice step 15427")
 
     monkeypatch.setattr(cli, "run_scene", unstable)
+    shutil.copy(EXAMPLES / "shear_cell_tiny.yaml", tmp_path / "case.yaml")
     record = cli.simulate_job(tmp_path / "case.yaml", tmp_path / "out", tmp_path / "status.json",
                               tmp_path / "log.txt")
     assert record["status"] == "failed" and "grain 114" in record["message"]

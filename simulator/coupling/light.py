@@ -43,6 +43,15 @@ from dataclasses import replace
 import numpy as np
 
 from simulator.dem.particles import FREE, Particles
+from simulator.units import StabilityError
+
+#: the lowest density ratio rho_s / rho_f the explicit coupling (two-step average, C_V = 0)
+#: runs a sheared packing at: 0.1 is stopped by the guards within 3600 lattice steps at
+#: 0.01, 0.1 and 0.5 Pa s, 0.15 runs (docs/records/light-grains.md)
+DENSITY_RATIO_MIN = 0.15
+#: the largest C_V accepted: C_V = 1 destabilised every density ratio tried (0.1-0.4), 0.5 did not
+#: above r = 0.1
+VIRTUAL_MASS_MAX = 0.5
 
 
 def added_mass_si(r_h_si, rho_f_si: float, kind: np.ndarray) -> np.ndarray:
@@ -57,3 +66,19 @@ def with_virtual_mass(p: Particles, added_si: np.ndarray) -> Particles:
     free = p.kind == FREE
     mass = np.where(free, p.mass + added_si, p.mass)
     return replace(p, mass=mass, inv_mass=np.where(free, 1.0 / mass, 0.0))
+
+
+def refuse_light_grains(density_ratio: float, virtual_mass: float,
+                        ratio_key: str = "density_ratio", mass_key: str = "virtual_mass") -> None:
+    """StabilityError for grains lighter than :data:`DENSITY_RATIO_MIN` without virtual mass,
+    naming the keys, the bound and the remedies; with C_V > 0 the run-time guards decide (the
+    remedy is measured to work at some viscosities only)."""
+    if density_ratio >= DENSITY_RATIO_MIN or virtual_mass > 0.0:
+        return
+    raise StabilityError(
+        f"key {ratio_key!r} = {density_ratio:g} is below {DENSITY_RATIO_MIN:g}, the lightest "
+        "grains the explicit coupling runs (lighter ones are stopped by the guards within a "
+        f"few thousand lattice steps; docs/records/light-grains.md): raise {ratio_key}, or set "
+        f"{mass_key!r} (virtual mass C_V in (0, {VIRTUAL_MASS_MAX:g}]; C_V = 0.25 ran r = 0.1 at "
+        "0.01 and 0.1 Pa s but not at 0.5 Pa s, so the run-time guards decide)")
+

@@ -46,7 +46,9 @@ def shear_normal(sigma: np.ndarray) -> tuple[float, float, float]:
 
 
 def q_over_p(sigma: np.ndarray) -> float:
-    """q/p from the principal values of the symmetric part: p = (s1+s2)/2, q = (s1-s2)/2."""
+    """q/p from the principal values of the symmetric part: p = (s1+s2)/2, q = (s1-s2)/2; NaN
+    where p = 0 (no stress in the volume, e.g. grains in free flight: q/p has no value)."""
     s = 0.5 * (sigma + sigma.T)
     ev = np.linalg.eigvalsh(s)
-    return float((ev[1] - ev[0]) / (ev[1] + ev[0]))
+    p2 = ev[1] + ev[0]
+    return float((ev[1] - ev[0]) / p2) if p2 != 0 else float("nan")

@@ -30,6 +30,14 @@ def scene(kind: str) -> Scene:
     return importlib.import_module(SCENES[kind]).SCENE
 
 
+def _yaml_problem(err: yaml.YAMLError) -> str:
+    """The parser's complaint on one line, with the line and column where it stopped."""
+    problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+    mark = getattr(err, "problem_mark", None)
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    return f"{problem}{where}"
+
+
 def load_scene(path: str | Path):
     """(scene, validated config) from a YAML scene file; ConfigError names the file and key."""
     path = Path(path)
@@ -38,7 +46,7 @@ def load_scene(path: str | Path):
     try:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as err:
-        raise ConfigError(f"{path}: not valid YAML ({err})") from err
+        raise ConfigError(f"{path}: not valid YAML: {_yaml_problem(err)}") from err
     if not isinstance(data, dict) or "scene" not in data:
         raise ConfigError(f"{path}: missing key 'scene' (one of {sorted(SCENES)})")
     data = dict(data)

@@ -440,4 +440,4 @@ def check(cfg: Config) -> str:
 
 
 SCENE = Scene(name="box", load=partial(from_mapping, Config), check=check, run=run,
-              resumable=False)
+              resumable=False, outputs=("timeseries.nc", "snapshots.nc", "run.json"))

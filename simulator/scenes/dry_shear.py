@@ -197,4 +197,4 @@ def check(cfg: Config) -> str:
 
 
 SCENE = Scene(name="dry_shear", load=partial(from_mapping, Config), check=check, run=run,
-              resumable=False)
+              resumable=False, outputs=("timeseries.nc", "steady.nc", "run.json"))

@@ -11,18 +11,24 @@ A scene module exposes one :class:`Scene` named ``SCENE``; the command line
   ``out_dir``; returns the run record (what ``run.json`` holds). ``progress`` receives one line
   of text at a time;
 - ``resumable``: whether ``run`` writes checkpoints; such a ``run`` also takes ``resume`` (continue
-  a killed run from its checkpoint) and ``checkpoint_every_s``;
+  a killed run from its checkpoint) and ``checkpoint_every_s``, and the scene gives the
+  ``fingerprint(config)`` a checkpoint must match;
 - ``plan``: ``plan(config) -> dict``, what ``check`` prints as numbers (``check --json``), or
-  None for a scene that gives its plan as text only.
+  None for a scene that gives its plan as text only;
+- ``outputs``: the files and folders ``run`` writes in ``out_dir``.
 
-Callers go through :meth:`Scene.start`, which refuses ``--resume`` where a scene cannot.
+Callers go through :meth:`Scene.start`, which prepares the folder before anything runs (made
+and probed for writing; a checkpoint there refused unless resumed or forced; a previous run's
+outputs cleared on a fresh start) and refuses ``--resume`` where a scene cannot.
 """
 from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable
 
+from simulator import outdir
 from simulator.config import ConfigError
 
 
@@ -42,16 +48,38 @@ class Scene:
     check: Callable[[Any], str]
     run: Callable[..., dict]
     resumable: bool
+    outputs: tuple[str, ...]
     plan: Callable[[Any], dict] | None = None
+    fingerprint: Callable[[Any], str] | None = None
 
-    def start(self, config, out_dir, *, resume: bool = False, progress=to_stderr,
-              checkpoint_every_s: float | None = None) -> dict:
-        """``run`` with what this scene supports: ``resume`` and a checkpoint interval only
-        where ``resumable`` (refused otherwise, naming the scene)."""
+    def start(self, config, out_dir, *, resume: bool = False, force: bool = False,
+              progress=to_stderr, checkpoint_every_s: float | None = None) -> dict:
+        """``run`` in a prepared folder, with what this scene supports: ``resume`` and a
+        checkpoint interval only where ``resumable`` (refused otherwise, naming the scene);
+        ``force`` starts over in a folder that holds a checkpoint (deleting it)."""
+        if resume and not self.resumable:
+            raise ConfigError(f"scene {self.name!r} cannot resume (it writes no checkpoint); "
+                              "run it again without --resume")
+        created = not Path(out_dir).exists()
+        out = outdir.probe(out_dir)
+        try:
+            return self._start(config, out, resume, force, progress, checkpoint_every_s)
+        except BaseException:
+            if created and out.is_dir() and not any(out.iterdir()):
+                out.rmdir()  # refused or interrupted before writing: leave no empty folder
+            raise
+
+    def _start(self, config, out, resume, force, progress, checkpoint_every_s) -> dict:
+        outdir.sweep(out, (*self.outputs, outdir.CHECKPOINT))
+        if self.resumable:
+            note = outdir.claim(out, self.fingerprint(config), resume=resume, force=force)
+            if note:
+                progress(note)
+        if not resume:
+            removed = outdir.clear(out, self.outputs)
+            if removed:
+                progress(f"{out}: removed the outputs of a previous run ({', '.join(removed)})")
         if not self.resumable:
-            if resume:
-                raise ConfigError(f"scene {self.name!r} cannot resume (it writes no checkpoint); "
-                                  "run it again without --resume")
-            return self.run(config, out_dir, progress=progress)
+            return self.run(config, out, progress=progress)
         options = {} if checkpoint_every_s is None else {"checkpoint_every_s": checkpoint_every_s}
-        return self.run(config, out_dir, resume=resume, progress=progress, **options)
+        return self.run(config, out, resume=resume, progress=progress, **options)

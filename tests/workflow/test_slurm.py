@@ -8,6 +8,9 @@ daemons, so it needs root): `pytest -m slurm`, after `pip install -e '.[test,clu
 runs it with SIMULATOR_REQUIRE_SLURM=1, which turns a missing prerequisite into a failure instead
 of a skip. About two minutes on 2 cores (a local run of the campaign, then the SLURM run). The
 two checks of the profile and of config/paper.yaml need no cluster and run in the default suite.
+A second campaign of one case about twice as long as its one-minute job limit checks that SLURM's
+SIGTERM checkpoints it and the retries resume it to the result of an uninterrupted run (about
+five minutes more, the uninterrupted reference run first).
 """
 import importlib.util
 import json
@@ -68,10 +71,10 @@ def cluster():
                        stdin=subprocess.DEVNULL)
 
 
-def _snakemake(*args, env):
-    proc = subprocess.run(["timeout", "-s", "INT", "-k", "30", str(SNAKEMAKE_LIMIT_S), SNAKEMAKE,
+def _snakemake(*args, env, limit_s=SNAKEMAKE_LIMIT_S):
+    proc = subprocess.run(["timeout", "-s", "INT", "-k", "30", str(limit_s), SNAKEMAKE,
                            *args], cwd=ROOT, capture_output=True, text=True, env=env,
-                          stdin=subprocess.DEVNULL, timeout=SNAKEMAKE_LIMIT_S + 60)
+                          stdin=subprocess.DEVNULL, timeout=limit_s + 60)
     output = proc.stdout + proc.stderr
     assert proc.returncode == 0, f"snakemake exited {proc.returncode}:\n{output[-6000:]}"
     return output
@@ -115,6 +118,63 @@ def runs(cluster, tmp_path_factory):
     return root, local, remote
 
 
+# A case of about two one-core minutes under a one-minute job limit: SLURM stops it with SIGTERM
+# (KillWait 5 s on the local cluster), it checkpoints, and the retries resume it.
+LONG_CASE = "eta0.2_gd1_s50_r2.5"
+TIME_LIMITED_LIMIT_S = 900  # up to 7 attempts of about 75 s each (limit, KillWait, polling)
+LONG_CONFIG = {"setup": {"n_grains": 240, "length_x_d": 16.0},
+               "resolution": {"d_over_dx": 8.0, "mach_max": 0.005},
+               "run": {"ramp_strain": 0.2, "transient_strain": 0.2, "averaging_strain": 5.0,
+                       "max_strain": 6.0, "sample_strain": 0.05, "excluded_layers": 2},
+               "replicates": {"cases": [], "seeds": []}, "gallery": [],
+               "resources": {"simulate_runtime_min": 1, "simulate_mem_mb": 1000}}
+
+
+@pytest.fixture(scope="module")
+def time_limited(cluster, tmp_path_factory):
+    root = tmp_path_factory.mktemp("time_limit")
+    cases = root / "cases.tsv"
+    cases.write_text("group\teta_f\tgamma_dot\tsigma_s\tdensity_ratio\nlong\t0.2\t1.0\t50\t2.5\n")
+    config = _config(root, "slurm", cases)
+    config.write_text(yaml.safe_dump({**yaml.safe_load(config.read_text()), **LONG_CONFIG}))
+    profile = _test_profile(root)
+    settings = yaml.safe_load((profile / "profile.yaml").read_text())
+    assert settings["retries"] >= 1  # the user-facing profile retries a job killed at its limit
+    settings["retries"] = 6  # margin for a slow machine: each attempt runs about 50 s
+    (profile / "profile.yaml").write_text(yaml.safe_dump(settings, sort_keys=False))
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(root / "numba-cache")}
+    status = root / "slurm" / "results" / "cases" / LONG_CASE / "status.json"
+    _snakemake(str(status.parent / "case.yaml"), "--cores", "1", "--configfile", str(config),
+               env=env)
+    # First the same case file uninterrupted on this machine: the reference, and it compiles
+    # the kernels into the shared cache, so that every SLURM attempt spends its minute running.
+    local = root / "local"
+    proc = subprocess.run([sys.executable, "-m", "simulator", "run", str(status.parent / "case.yaml"),
+                           "--out", str(local)], capture_output=True, text=True, env=env,
+                          stdin=subprocess.DEVNULL, timeout=1200)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    remote = _snakemake(str(status), "--workflow-profile", str(profile), "--configfile", str(config),
+                        env=env, limit_s=TIME_LIMITED_LIMIT_S)
+    return status.parent, local, remote
+
+
+@pytest.mark.slurm
+def test_a_case_longer_than_its_time_limit_resumes_and_ends_as_an_uninterrupted_run(time_limited):
+    case, local, remote = time_limited
+    assert json.loads((case / "status.json").read_text())["status"] == "ok"
+    submitted = re.findall(r"submitted with SLURM jobid (\d+)", remote)
+    timed_out = re.findall(r"SLURM-job '(\d+)' failed, SLURM status is: 'TIMEOUT'", remote)
+    assert len(submitted) >= 2, remote[-4000:]
+    assert timed_out == submitted[:-1], remote[-4000:]  # every attempt but the last hit the limit
+    segments = json.loads((case / "run.json").read_text())["segments"]
+    assert [s["ended"] for s in segments] == ["SIGTERM"] * (len(submitted) - 1) + ["done"]
+    assert not (case / "checkpoint.pkl").exists()
+    for name in ("steady.nc", "timeseries.nc"):
+        with xr.open_dataset(local / name) as x, xr.open_dataset(case / name) as y:
+            for var in sorted(set(x.data_vars) - COST_VARIABLES):  # bit for bit
+                np.testing.assert_array_equal(x[var].values, y[var].values, err_msg=f"{name} {var}")
+
+
 def _case_names(results: Path) -> list[str]:
     return sorted(p.parent.name for p in (results / "cases").glob("*/status.json"))
 
@@ -139,28 +199,40 @@ def test_paper_config_is_the_papers_table_at_the_papers_resolution():  # default
     assert len(table) >= 72 and water.gamma_dot.max() == 5.6
 
 
+def _replicate_runs(results: Path) -> list[str]:
+    """The replicated cases' extra packings, as `case_wildcards` of rule replicate_simulate."""
+    return sorted(f"{p.parents[1].name}_{p.parent.name.removeprefix('seed')}"
+                  for p in (results / "replicates").glob("*/seed*/status.json"))
+
+
 @pytest.mark.slurm
 def test_simulate_jobs_went_through_slurm_and_nothing_else_did(runs):
     root, _, remote = runs
     submitted = dict(re.findall(r"submitted with SLURM jobid (\d+) \(log: (\S+)\)", remote))
-    cases = _case_names(root / "slurm" / "results")
+    results = root / "slurm" / "results"
+    cases, replicates = _case_names(results), _replicate_runs(results)
+    smoke = yaml.safe_load((ROOT / "config/smoke.yaml").read_text())["replicates"]
     assert len(cases) == 7 and REFUSED_CASE in cases
-    assert len(submitted) == len(cases), remote[-4000:]
+    assert len(replicates) == len(smoke["cases"]) * len(smoke["seeds"]) > 0
+    assert len(submitted) == len(cases) + len(replicates), remote[-4000:]
     # squeue keeps finished jobs for MinJobAge (300 s on the local cluster)
     queue = subprocess.run(["squeue", "--states=all", "--noheader", "--format=%i|%T|%k"],
                            capture_output=True, text=True, check=True).stdout
     jobs = {i: (state, comment) for i, state, comment in
             (line.split("|") for line in queue.split())}
+    ran = {"simulate": [], "replicate_simulate": []}
     for job_id, log in submitted.items():
         state, comment = jobs[job_id]
         assert state == "COMPLETED", (job_id, state, comment)
-        assert comment.startswith("rule_simulate_wildcards_"), comment
+        rule, wildcards = re.fullmatch(r"rule_(\w*?simulate)_wildcards_(.+)", comment).groups()
+        ran[rule].append(wildcards)
         text = Path(log).read_text()  # the job's own snakemake ran inside SLURM
-        assert "--executor slurm-jobstep" in text and "rule simulate:" in text, text[-2000:]
-    assert sorted(c.removeprefix("rule_simulate_wildcards_")
-                  for _, c in (jobs[i] for i in submitted)) == cases
-    for rule in ("case_file", "aggregate", "fit", "report"):  # localrule: True
-        assert f"localrule {rule}:" in remote
+        assert "--executor slurm-jobstep" in text and f"rule {rule}:" in text, text[-2000:]
+    assert sorted(ran["simulate"]) == cases
+    assert sorted(ran["replicate_simulate"]) == replicates
+    for rule in ("case_file", "replicate_case_file", "aggregate", "scatter", "fit", "report",
+                 "case_picture", "gallery_picture"):  # localrule: True
+        assert f"localrule {rule}:" in remote, rule
 
 
 @pytest.mark.slurm

@@ -133,3 +133,31 @@ def test_default_campaign_table_has_no_duplicate_case():
     t = pd.read_csv(ROOT / "config/cases.tsv", sep="\t", comment="#")
     keys = ["eta_f", "gamma_dot", "sigma_s", "density_ratio"]
     assert not t.duplicated(keys).any(), t[t.duplicated(keys, keep=False)]
+
+
+@needs_snakemake
+def test_a_case_whose_results_are_gone_reruns_although_its_status_says_ok(tmp_path):
+    """steady.nc and timeseries.nc are not declared outputs (a refused case writes none), so
+    common.smk moves aside a status.json that says ok while one of them is gone."""
+    cfg = tmp_path / "config.yaml"
+    conf = yaml.safe_load((ROOT / "config/smoke.yaml").read_text())
+    conf["results"] = str(tmp_path / "results")
+    cfg.write_text(yaml.safe_dump(conf))
+    case = tmp_path / "results" / "cases" / "eta0.05_gd1_s50_r2.5"
+    proc = snakemake(str(case / "case.yaml"), "--cores", "1", "--configfile", str(cfg))
+    assert proc.returncode == 0, proc.stderr
+    (case / "status.json").write_text('{"status": "ok"}')  # as a finished run leaves it
+    for name in ("steady.nc", "timeseries.nc"):
+        (case / name).write_bytes(b"")
+
+    def plan():  # mtime alone: the hand-made status.json has no Snakemake metadata
+        proc = snakemake("-n", str(case / "status.json"), "--cores", "1", "--configfile", str(cfg),
+                         "--rerun-triggers", "mtime")
+        assert proc.returncode == 0, proc.stderr
+        return proc.stdout + proc.stderr
+
+    assert "rule simulate:" not in plan()
+    (case / "steady.nc").unlink()
+    replanned = plan()
+    assert "rule simulate:" in replanned and "steady.nc is gone" in replanned
+    assert not (case / "status.json").exists() and (case / "status.stale.json").is_file()

@@ -37,6 +37,7 @@ use rule simulate as replicate_simulate with:
         out=lambda w: replicate_dir(w.case, w.seed),
         version=simulator.__version__,
         numba_cache=f"{RESULTS}/numba-cache",
+        stale_status=STALE_STATUS,
 
 
 rule scatter:

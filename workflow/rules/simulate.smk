@@ -30,6 +30,7 @@ rule simulate:
         out=lambda w: case_dir(w.case),
         version=simulator.__version__,
         numba_cache=f"{RESULTS}/numba-cache",
+        stale_status=STALE_STATUS,
     conda:
         "../envs/simulator.yaml"
     script:

@@ -94,6 +94,12 @@ properties:
         default: 1.5
         description: 'MRT rate s_e = s_eps of the energy moments (bulk viscosity), in (0, 2); null: s_nu
           = 1/tau. 1.5 damps the low-tau regrowth of an undriven packing, which s_nu leaves growing'
+      virtual_mass:
+        type: number
+        default: 0.0
+        description: 'virtual-mass coefficient C_V of the explicit coupling (simulator.coupling.light):
+          adds C_V rho_f pi r_h^2 to both sides of each free grain''s equation of motion, for grains lighter
+          than the explicit coupling''s bound; 0: off'
   run:
     type: object
     default: {}

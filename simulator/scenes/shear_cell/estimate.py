@@ -3,10 +3,12 @@ from __future__ import annotations
 
 import math
 
+from simulator import runner
 from simulator.dem import contacts as ct
 from simulator.dem.integrate import DEFAULT_DT_FRACTION
 from simulator.scenes import cost
-from simulator.scenes.shear_cell.plan import plan_lattice, planned_column_height, start_phi
+from simulator.scenes.shear_cell import measure
+from simulator.scenes.shear_cell.plan import Cell, plan_lattice, planned_column_height, start_phi
 from simulator.scenes.shear_cell.settings import Case
 
 
@@ -54,3 +56,15 @@ def check(case: Case) -> str:
         f"up to {p['max_strain']:g} strain, until steady); estimated cost "
         f"~{p['estimated_one_core_s']:.3g} s (at most ~{p['estimated_one_core_s_at_most']:.3g} s) "
         f"on one core ({cost.rates_text()})"])
+
+
+def output_bytes(cell: Cell) -> int:
+    """About the most a run of ``cell`` has on disk at once: its checkpoint twice (a new one is
+    written beside the old before replacing it), the snapshots (each no larger than the state)
+    and the time series (one row of samples per sample)."""
+    state = runner.state_bytes((cell.coupling, cell.state))
+    run = cell.case.run
+    snapshots = 1 + (0 if run.snapshot_strain is None else
+                     int(run.max_strain / run.snapshot_strain) + 1)
+    row_bytes = 8 * (len(measure.QUANTITIES) + len(measure.MONITOR) + 8 + cell.n_slices)
+    return 2 * state + snapshots * state + 3 * cell.n_samples * row_bytes  # rows: 2 checkpoints, 1 series

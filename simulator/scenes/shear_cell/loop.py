@@ -4,8 +4,9 @@ The run goes at least ramp + transient + averaging, then on, half a strain at a 
 (:data:`STEADY_CHECK_STRAIN`), until the steady test passes or ``run.max_strain`` is sheared: a
 viscous packing must draw in the fluid of its dilation through the bed, so how long a case
 needs is decided by what it measures. A checkpoint (``out_dir/checkpoint.pkl``) is written
-every ``checkpoint_every_s`` seconds and removed once the results are complete; ``resume``
-continues from it, bitwise as if never stopped (:mod:`simulator.runner`).
+every ``checkpoint_every_s`` seconds, on SIGINT or SIGTERM, and at the end of the shearing, and
+removed once the results are complete; ``resume`` continues from it, bitwise as if never
+stopped (:mod:`simulator.runner`).
 """
 from __future__ import annotations
 
@@ -17,10 +18,10 @@ from pathlib import Path
 import numpy as np
 
 import simulator
-from simulator import io, runner
+from simulator import interrupt, io, outdir, runner
 from simulator.coupling import step as coupled
 from simulator.scenes.interface import to_stderr
-from simulator.scenes.shear_cell import measure, outputs
+from simulator.scenes.shear_cell import estimate, measure, outputs
 from simulator.scenes.shear_cell.boundaries import clear_fluid_from
 from simulator.scenes.shear_cell.plan import Cell, build
 from simulator.scenes.shear_cell.settings import Case
@@ -95,35 +96,60 @@ class Shearing:
         return outputs.steady_rule(self.cell.case).window_start(ts) is not None
 
 
+#: what a run writes in its folder; a fresh start removes those a previous run left
+OUTPUTS = ("timeseries.nc", "steady.nc", "run.json", "snapshot.nc", "snapshots", "failure.json")
+#: the results written once the shearing is done (removed together if one cannot be written)
+RESULTS = ("snapshot.nc", "timeseries.nc", "steady.nc", "run.json")
+
+
+def fingerprint(case: Case) -> str:
+    """What a checkpoint must match to be resumed: the case hash and the package version."""
+    return f"{io.case_hash(case.to_mapping())}-{simulator.__version__}"
+
+
 def run(case: Case, out_dir: str | Path, resume: bool = False, progress=to_stderr,
         checkpoint_every_s: float = CHECKPOINT_EVERY_S) -> dict:
     """Build, shear to steady state, and write timeseries.nc, steady.nc and run.json; a run
-    stopped by a guard writes failure.json and raises."""
+    stopped by a guard writes failure.json and raises. ``run.json`` lists the segments of a
+    resumed run (one per process that worked on it) and its wall time adds up over them."""
     out_dir, t_start = Path(out_dir), time.perf_counter()
     progress(f"shear_cell {case.key}: compacting the packing (a first run also compiles the "
              "kernels, about half a minute; later runs load them from Numba's cache)")
     cell = build(case, progress)
     shearing = Shearing(cell, out_dir)
     start = measure.start_record(cell)  # before the first step changes the state in place
+    out_dir.mkdir(parents=True, exist_ok=True)
+    runner.require_space(out_dir, estimate.output_bytes(cell), f"shear_cell {case.key}")
     ny, nx = cell.shape
     bar = runner.Progress(case.key, cell.n_samples, unit="strain", emit=progress,
                           unit_per_step=cell.steps_per_sample * shearing.strain_per_step,
                           nodes=nx * ny * cell.steps_per_sample, count="sample",
                           upper_bound=True)
-    checkpoint = out_dir / "checkpoint.pkl"
+    checkpoint, earlier = out_dir / outdir.CHECKPOINT, []
     t_run = time.perf_counter()
     done = runner.run_steps(
         Progressing(cell.coupling, cell.state, ()), shearing.advance, cell.n_samples, chunk=1,
         checkpoint_path=checkpoint, checkpoint_every_s=checkpoint_every_s,
-        fingerprint=f"{io.case_hash(case.to_mapping())}-{simulator.__version__}", resume=resume,
-        progress=bar, until=shearing.steady_now,
-        on_error=partial(_keep_failure, cell, start, t_run, out_dir))
-    shear_wall = time.perf_counter() - t_run
-    write_snapshot(done.coupling, done.state, done.rows[-1]["strain"], outputs.case_attrs(case),
-                   out_dir / "snapshot.nc")
-    record = outputs.write_results(cell, start, done.rows, done.state.step,
-                                   time.perf_counter() - t_start, shear_wall, out_dir)
-    checkpoint.unlink(missing_ok=True)  # the result is complete
+        fingerprint=fingerprint(case), resume=resume, progress=bar, until=shearing.steady_now,
+        on_error=partial(_keep_failure, cell, start, t_run, out_dir), segments=earlier,
+        started_s=t_start)
+    now = time.perf_counter()
+    segments = [*earlier, runner.Segment(earlier[-1].steps_to if earlier else 0, len(done.rows),
+                                         now - t_start, now - t_run, "done")]
+    with interrupt.held():  # the results are written whole, a signal is answered after them
+        try:
+            write_snapshot(done.coupling, done.state, done.rows[-1]["strain"],
+                           outputs.case_attrs(case), out_dir / "snapshot.nc")
+            record = outputs.write_results(cell, start, done.rows, done.state.step, segments,
+                                           out_dir)
+        except BaseException:
+            outdir.clear(out_dir, RESULTS)  # the checkpoint of the end stays: --resume
+            raise
+        checkpoint.unlink(missing_ok=True)  # the result is complete
+        (out_dir / outdir.FAILURE).unlink(missing_ok=True)
+    if interrupt.pending() is not None:
+        progress(f"shear_cell {case.key}: a signal came while the results were written; they "
+                 "are complete")
     return record
 
 

@@ -62,14 +62,19 @@ def steady_dataset(ts: dict, case: Case, start_state: dict, costs: dict):
                                  (float(ts["time"][start]), float(ts["time"][-1])))
 
 
-def write_results(cell: Cell, start: dict, rows: tuple, lbm_steps: int, wall_s: float,
-                  shear_wall_s: float, out_dir: Path) -> dict:
-    """Write the three result files of a finished run; returns the run record."""
+def write_results(cell: Cell, start: dict, rows: tuple, lbm_steps: int, segments: list,
+                  out_dir: Path) -> dict:
+    """Write the three result files of a finished run; returns the run record. The wall time
+    and the shearing time add up over the ``segments`` (:class:`simulator.runner.Segment`) of
+    a resumed run."""
     case = cell.case
+    wall_s = sum(seg.wall_s for seg in segments)
+    shear_wall_s = sum(seg.stepping_s for seg in segments)
     h = io.case_hash(case.to_mapping())
     ts = {k: np.array([r[k] for r in rows]) for k in rows[0]}
     ny, nx = cell.shape
-    costs = {"wall_time": (wall_s, "s", "run wall-clock time"),
+    costs = {"wall_time": (wall_s, "s", "run wall-clock time (summed over the segments of a "
+                                        "resumed run)"),
              "lbm_steps": (lbm_steps, "1", "lattice Boltzmann steps taken"),
              "dem_steps": (lbm_steps * cell.coupling.n_sub + cell.compaction_steps, "1",
                            "DEM steps taken (compaction included)"),
@@ -87,6 +92,9 @@ def write_results(cell: Cell, start: dict, rows: tuple, lbm_steps: int, wall_s: 
                                                              dx_si=lat.units.dx_si, dt_si=lat.units.dt_si),
                   margins=lat.margins, n_sub=cell.coupling.n_sub, lbm_steps=lbm_steps,
                   wall_time=wall_s, mlups=costs["mlups"][0], summary=summary,
+                  segments=[dict(samples_from=seg.steps_from, samples_to=seg.steps_to,
+                                 wall_s=seg.wall_s, stepping_s=seg.stepping_s, ended=seg.ended)
+                            for seg in segments],
                   monitor=monitor_record(cell, start, rows, shear_wall_s))
     io.write_json(record, out_dir / "run.json")
     return record

@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from simulator import rheology, units
+from simulator.coupling import light
 from simulator.coupling import step as coupled
 from simulator.dem import contacts as ct
 from simulator.dem import neighbours as nb
@@ -111,12 +112,15 @@ def planned_column_height(case: Case) -> float:
 def plan_lattice(case: Case, column_height_si: float) -> tuple[units.FluidLattice, int, int, float]:
     """(fluid lattice, ny, nx, fluid height) for a column of the given height (from the base of
     the bottom layer to the top wall) standing at :func:`floor_height`; refuses a case outside
-    the stability window (StabilityError names the bound and the fix).
+    the stability window or with grains too light for the explicit coupling
+    (StabilityError names the bound and the fix).
 
     Fastest fluid: the farther end of the domain from the column's mid-height y_ref, where
     the velocity vanishes; fastest solid: the wall layers' gamma_dot h/2 plus
     :data:`SOLID_SPEED_MARGIN_D` d gamma_dot (the free grains outrun the walls)."""
     ph, res = case.physical, case.resolution
+    light.refuse_light_grains(ph.density_ratio, res.virtual_mass, "physical.density_ratio",
+                              "resolution.virtual_mass")
     dx = ph.d_mean / res.d_over_dx
     nx = lattice_width(case)
     floor = floor_height(case)
@@ -200,7 +204,7 @@ def build(case: Case, progress=None) -> Cell:
     rates = Relaxation.mrt(lat.tau, s_e=res.bulk_rate, s_eps=res.bulk_rate)
     fluid = Fluid(rates, make_boundaries("walls"))
     c, s = coupled.build(fluid, FluidState.uniform(ny, nx), lat.units, dem.particles, law,
-                         gap_lu=res.gap_lu, wall=dem.wall)
+                         gap_lu=res.gap_lu, wall=dem.wall, virtual_mass=res.virtual_mass)
     drive = CouetteDrive(ph.gamma_dot, height, run.ramp_strain, floor + 0.5 * column, floor)
     steps_per_sample = max(1, int(round(run.sample_strain / (ph.gamma_dot * lat.units.dt_si))))
     planned = max(1, int(math.ceil(run.planned_strain / run.sample_strain)))

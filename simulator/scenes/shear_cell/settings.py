@@ -29,6 +29,7 @@ from dataclasses import dataclass, field, fields
 
 from simulator import units
 from simulator.config import ConfigError, described, from_mapping, to_mapping
+from simulator.coupling.light import VIRTUAL_MASS_MAX
 from simulator.coupling.mapping import GAP_MIN_LU
 from simulator.dem.contacts import DEFAULT_KT_RATIO
 
@@ -136,9 +137,16 @@ class Resolution:
                                         "viscosity), in (0, 2); null: s_nu = 1/tau. 1.5 damps the "
                                         "low-tau regrowth of an undriven packing, which s_nu "
                                         "leaves growing")
+    virtual_mass: float = described(0.0, "virtual-mass coefficient C_V of the explicit "
+                                    "coupling (simulator.coupling.light): adds C_V rho_f pi r_h^2 "
+                                    "to both sides of each free grain's equation of motion, for "
+                                    "grains lighter than the explicit coupling's bound; 0: off")
 
     def __post_init__(self):
         _positive(self, "d_over_dx", "gap_d", "mach_max")
+        if not 0.0 <= self.virtual_mass <= VIRTUAL_MASS_MAX:
+            raise ValueError(f"key 'virtual_mass' must lie in [0, {VIRTUAL_MASS_MAX:g}] (larger C_V "
+                             f"destabilised every density ratio tried), got {self.virtual_mass!r}")
         if self.bulk_rate is not None and not 0.0 < self.bulk_rate < 2.0:
             raise ValueError(f"key 'bulk_rate' must lie in (0, 2) (a relaxation rate; 2 is "
                              f"undamped) or be null for s_nu = 1/tau, got {self.bulk_rate!r}")

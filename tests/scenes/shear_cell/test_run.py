@@ -1,15 +1,12 @@
-"""The immersed shear cell end to end on a tiny case: outputs, refusals, kill and resume."""
+"""The immersed shear cell end to end on a tiny case: outputs, refusals, pictures (kill and
+resume: test_interruption.py)."""
 import json
-import pickle
-import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 import xarray as xr
-import yaml
 
 from simulator.analysis import layout
 from simulator.dem import contacts as ct
@@ -19,44 +16,9 @@ from simulator.lbm import fields
 from simulator.lbm.lattice import EX
 from simulator.diagnostics import granular
 from simulator.scenes.shear_cell import plan
-from simulator.scenes.shear_cell.settings import KIND_OF, case_from_mapping
+from simulator.scenes.shear_cell.settings import case_from_mapping
 
-TINY = {"scene": "shear_cell",
-        "physical": {"eta_f": 0.1, "gamma_dot": 1.0, "sigma_s": 50.0, "density_ratio": 2.5, "group": "test"},
-        "setup": {"n_grains": 60, "length_x_d": 8.0},
-        "resolution": {"d_over_dx": 6.0},
-        "run": {"averaging_strain": 0.6, "transient_strain": 0.2, "ramp_strain": 0.2,
-                "excluded_layers": 2, "sample_strain": 0.05, "max_strain": 1.5}}
-
-
-def tiny_mapping(physical=None, **settings):
-    """The TINY case file's mapping with changes: ``physical`` values and settings by key (each
-    goes to its kind's block)."""
-    data = yaml.safe_load(yaml.safe_dump(TINY))
-    data["physical"].update(physical or {})
-    for key, value in settings.items():
-        data.setdefault(KIND_OF.get(key, "setup"), {})[key] = value
-    return data
-
-
-def write_case(path, physical=None, **settings):
-    path.write_text(yaml.safe_dump(tiny_mapping(physical, **settings)))
-    return path
-
-
-def run(*args, env=None):
-    return subprocess.run([sys.executable, "-m", "simulator", "run", *map(str, args)],
-                          capture_output=True, text=True, env=env, timeout=600)
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    root = tmp_path_factory.mktemp("shear_cell")
-    case = write_case(root / "case.yaml")
-    proc = run(case, "--out", root / "out")
-    assert proc.returncode == 0, proc.stderr
-    return root
-
+from .tiny import run, tiny_mapping, write_case
 
 def test_outputs_follow_the_data_contract(reference):
     out = reference / "out"
@@ -79,48 +41,11 @@ def test_outputs_follow_the_data_contract(reference):
     assert (reference / "out" / "checkpoint.pkl").exists() is False
 
 
-def steps_checkpointed(path) -> int:
-    """Samples in the run's checkpoint so far (0 before the first; written atomically)."""
-    try:
-        with open(path, "rb") as fh:
-            return pickle.load(fh).steps_done
-    except FileNotFoundError:
-        return 0
-
-
-def test_killed_run_resumes_to_the_same_result(reference, tmp_path):
-    case = write_case(tmp_path / "case.yaml")
-    out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "simulator", "run", str(case), "--out", str(out),
-                             "--checkpoint-every", "0"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    ckpt = out / "checkpoint.pkl"
-    deadline = time.time() + 300
-    # Kill a few samples in, read from the checkpoint itself rather than guessed from a sleep:
-    # the tiny case shears in under a second, so a fixed delay may miss the run or hit its end
-    # (a kill at any later point must also resume correctly: tests/test_runner.py covers the
-    # kill between the last checkpoint and the results).
-    while time.time() < deadline and proc.poll() is None and steps_checkpointed(ckpt) < 3:
-        time.sleep(0.01)
-    proc.send_signal(signal.SIGSTOP)  # frozen while we decide: it cannot finish meanwhile
-    if proc.poll() is not None:
-        pytest.fail("the run ended before it could be killed; make the case longer")
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    assert not (out / "steady.nc").exists()  # a killed run leaves no result that looks complete
-    resumed = run(case, "--out", out, "--resume")
-    assert resumed.returncode == 0, resumed.stderr
-    a = xr.open_dataset(reference / "out" / "timeseries.nc")
-    b = xr.open_dataset(out / "timeseries.nc")
-    for name in a.data_vars:
-        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)  # bitwise
-
-
 @pytest.mark.parametrize("physical,settings,match", [
     ({"eta_f": -1e-3}, {}, "eta_f"),
     ({"sigma_s": 0.0}, {}, "sigma_s"),
     ({}, {"n_grainz": 3}, "unknown key 'setup.n_grainz'"),
-    ({}, {"bulk_rate": 2.0}, "key 'bulk_rate' must lie in (0, 2)"),
+    ({}, {"bulk_rate": 2.0}, "key 'resolution.bulk_rate' must lie in (0, 2)"),
 ])
 def test_broken_case_is_refused_and_writes_nothing(tmp_path, physical, settings, match):
     case = write_case(tmp_path / "case.yaml", physical, **settings)

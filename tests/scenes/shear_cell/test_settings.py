@@ -54,7 +54,7 @@ def test_the_material_defaults_are_the_contact_law_defaults():
     ({"physical": {}, "resolution": {"gap_d": 0.05}}, "gap_d"),
     ({"physical": {}, "setup": {"drain": "bottom"}}, r"key 'setup.drain' = 'bottom' must be one of \['top', 'both'\]"),
     ({"physical": {}, "setup": {"start": "dilated"}}, "key 'setup.start' = 'dilated' must be one of"),
-    ({"physical": {}, "setup": {"start_phi_c": 1.2}}, "key 'start_phi_c' must lie in"),
+    ({"physical": {}, "setup": {"start_phi_c": 1.2}}, "key 'setup.start_phi_c' must lie in"),
     ({"physical": {}, "run": {"max_strain": 2.0}}, "max_strain"),
     ({"physical": {}, "run": {"gap_d": 0.2}}, "unknown key 'run.gap_d'"),
     ({"physical": {}, "extra": 1}, "unknown key 'extra'"),

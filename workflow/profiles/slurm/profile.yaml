@@ -9,6 +9,9 @@ jobs: 100                  # SLURM jobs queued or running at once
 local-cores: 1             # cores the local rules may use on the login node
 keep-going: true           # a failed case never stops the others
 rerun-incomplete: true     # a job killed by SLURM (time, memory) is rerun next time
+retries: 3                 # a case killed at its time limit checkpoints at SIGTERM; the next
+                           # attempt resumes it (a case longer than 4 limits: raise this or
+                           # resources.simulate_runtime_min)
 printshellcmds: true
 show-failed-logs: true     # print the log of a failed job, with its path
 latency-wait: 60           # seconds to wait for outputs to appear on the shared file system
