@@ -166,8 +166,12 @@ def test_a_case_longer_than_its_time_limit_resumes_and_ends_as_an_uninterrupted_
     timed_out = re.findall(r"SLURM-job '(\d+)' failed, SLURM status is: 'TIMEOUT'", remote)
     assert len(submitted) >= 2, remote[-4000:]
     assert timed_out == submitted[:-1], remote[-4000:]  # every attempt but the last hit the limit
-    segments = json.loads((case / "run.json").read_text())["segments"]
-    assert [s["ended"] for s in segments] == ["SIGTERM"] * (len(submitted) - 1) + ["done"]
+    # Every segment but the last was stopped by SLURM's SIGTERM and checkpointed. There can be
+    # fewer segments than attempts: an attempt that finishes the case just as its limit falls
+    # is marked TIMEOUT all the same, and its retry runs the case again from the start.
+    ended = [s["ended"] for s in json.loads((case / "run.json").read_text())["segments"]]
+    assert 2 <= len(ended) <= len(submitted), (ended, remote[-4000:])
+    assert ended == ["SIGTERM"] * (len(ended) - 1) + ["done"], ended
     assert not (case / "checkpoint.pkl").exists()
     for name in ("steady.nc", "timeseries.nc"):
         with xr.open_dataset(local / name) as x, xr.open_dataset(case / name) as y:
