@@ -56,8 +56,15 @@ def run_scene(scene_file: str, out_dir: str, threads: int = 1, resume: bool = Fa
               force: bool = False, checkpoint_every_s: float | None = None, progress=to_stderr):
     """Validate and run one scene file; raises REFUSED or FAILED exceptions, OSError or
     Interrupted (see above)."""
-    use_threads(threads)
     scene, config = load_scene(scene_file)
+    return run_loaded(scene, config, out_dir, threads=threads, resume=resume, force=force,
+                      checkpoint_every_s=checkpoint_every_s, progress=progress)
+
+
+def run_loaded(scene, config, out_dir: str, threads: int = 1, resume: bool = False,
+               force: bool = False, checkpoint_every_s: float | None = None, progress=to_stderr):
+    """:func:`run_scene` of a scene file already loaded (``load_scene``)."""
+    use_threads(threads)
     return scene.start(config, out_dir, resume=resume, force=force, progress=progress,
                        checkpoint_every_s=checkpoint_every_s)
 
@@ -70,24 +77,29 @@ def unwritable(err: OSError) -> str:
     return f"cannot write{path}: {reason}" + (f" ({name})" if name else "")
 
 
-def resume_or_start(case_file: str, out_dir: str) -> tuple[bool, str]:
-    """For a workflow job: resume when ``out_dir`` holds a checkpoint of this very case and
-    version, else start over (a checkpoint of another configuration is deleted); returns
-    (resume, the line to log)."""
-    scene, config = load_scene(case_file)
+def plan_job(scene, config, out_dir: str) -> tuple[str, str]:
+    """What a workflow job does in ``out_dir``: ``"keep"`` the complete results of this very
+    case and version found there (a previous attempt wrote them and was killed before its job
+    ended, e.g. at a time limit), ``"resume"`` its checkpoint, or ``"start"`` over (a
+    checkpoint or results of another configuration are deleted); returns (action, the line to
+    log)."""
     if not scene.resumable:
-        return False, "fresh start"
+        return "start", "fresh start"
+    fingerprint = scene.fingerprint(config)
+    if outdir.finished(out_dir, fingerprint, scene.results) is not None:
+        return "keep", ("kept the complete results of this case and version already in the "
+                        "folder (an earlier attempt wrote them); delete the folder to run it again")
     try:
         header = peek_checkpoint(Path(out_dir) / outdir.CHECKPOINT)
     except CheckpointError as err:
-        return False, f"fresh start ({err})"
+        return "start", f"fresh start ({err})"
     if header is None:
-        return False, "fresh start"
-    if header["fingerprint"] == scene.fingerprint(config):
+        return "start", "fresh start"
+    if header["fingerprint"] == fingerprint:
         ended = ", ".join(seg.ended for seg in header["segments"])
-        return True, (f"resuming from the checkpoint at {header['where']} (earlier attempts "
-                      f"ended: {ended})")
-    return False, "fresh start (the checkpoint there belongs to another case or version)"
+        return "resume", (f"resuming from the checkpoint at {header['where']} (earlier attempts "
+                          f"ended: {ended})")
+    return "start", "fresh start (the checkpoint there belongs to another case or version)"
 
 
 def summary_line(record: dict, out_dir) -> str:
@@ -111,7 +123,8 @@ def simulate_job(case_file: str, out_dir: str, status_path: str, log_path: str, 
     A refused or failed case is a result of the campaign, not a crash of it: its status
     (``refused`` or ``failed``), message and log path are written and the job succeeds, so the
     other cases and the report go on (the report lists it). A job whose folder holds a
-    checkpoint of the same case resumes it (a job killed at a time limit, then retried). An
+    checkpoint of the same case resumes it (a job killed at a time limit, then retried), one
+    whose folder holds the complete results of the same case and version keeps them. An
     interrupted job (SIGINT, SIGTERM: checkpoint written) or one that cannot write its outputs
     writes no status and exits with the code of :func:`main` (130, 143, 4), so that the
     workflow engine reruns it; a bug still raises.
@@ -122,9 +135,13 @@ def simulate_job(case_file: str, out_dir: str, status_path: str, log_path: str, 
         print(f"--- job started (simulator {simulator.__version__})", flush=True)
         try:
             with interrupt.catching():
-                resume, how = resume_or_start(case_file, out_dir)
+                scene, config = load_scene(case_file)
+                action, how = plan_job(scene, config, out_dir)
                 print(how, flush=True)
-                run_scene(case_file, out_dir, threads=threads, resume=resume, force=not resume)
+                if action != "keep":
+                    resume = action == "resume"
+                    run_loaded(scene, config, out_dir, threads=threads, resume=resume,
+                               force=not resume)
             status, message = "ok", ""
         except REFUSED as err:
             status, message = "refused", str(err)

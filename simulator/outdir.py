@@ -8,10 +8,14 @@
 - :func:`clear` removes the outputs a previous run left there (a fresh start), so that a
   folder never shows results beside the outputs of another run (a stale ``failure.json``
   beside new results, old results beside a new failure), and what a run wrote of its results
-  before an error stopped it (no partial set of results that looks complete).
+  before an error stopped it (no partial set of results that looks complete);
+- :func:`finished` finds the complete results of the very run about to start, so that a
+  workflow job retried after its results were written (killed at a time limit just after)
+  keeps them instead of running the case again.
 """
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import tempfile
@@ -21,6 +25,8 @@ from simulator.runner import CheckpointError, peek_checkpoint
 
 CHECKPOINT = "checkpoint.pkl"
 FAILURE = "failure.json"
+#: the run record, written last of a run's results (atomically), with the run's fingerprint
+RECORD = "run.json"
 
 
 def probe(out_dir: str | Path) -> Path:
@@ -86,3 +92,18 @@ def sweep(out_dir: Path, names: tuple[str, ...]) -> list[str]:
             removed.append(tmp.name)
     return removed
 
+
+
+def finished(out_dir: str | Path, fingerprint: str, results: tuple[str, ...]) -> dict | None:
+    """The run record of ``out_dir`` when it holds the complete results of the run of
+    ``fingerprint`` (its record, written last, names that fingerprint; every file of ``results``
+    is there; no checkpoint says the run is still under way); None otherwise."""
+    out = Path(out_dir)
+    if (out / CHECKPOINT).exists() or not all((out / name).exists() for name in results):
+        return None
+    try:
+        with open(out / RECORD) as fh:
+            record = json.load(fh)
+    except (OSError, ValueError):
+        return None
+    return record if isinstance(record, dict) and record.get("fingerprint") == fingerprint else None

@@ -52,7 +52,7 @@ def test_a_run_stopped_by_the_grain_guard_is_a_failed_case_not_a_crash(tmp_path,
     def unstable(*args, **kwargs):
         raise GrainInstabilityError("grain 114 unstable at lattice step 15427")
 
-    monkeypatch.setattr(cli, "run_scene", unstable)
+    monkeypatch.setattr(cli, "run_loaded", unstable)
     shutil.copy(EXAMPLES / "shear_cell_tiny.yaml", tmp_path / "case.yaml")
     record = cli.simulate_job(tmp_path / "case.yaml", tmp_path / "out", tmp_path / "status.json",
                               tmp_path / "log.txt")

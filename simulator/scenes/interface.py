@@ -15,7 +15,9 @@ A scene module exposes one :class:`Scene` named ``SCENE``; the command line
   ``fingerprint(config)`` a checkpoint must match;
 - ``plan``: ``plan(config) -> dict``, what ``check`` prints as numbers (``check --json``), or
   None for a scene that gives its plan as text only;
-- ``outputs``: the files and folders ``run`` writes in ``out_dir``.
+- ``outputs``: the files and folders ``run`` writes in ``out_dir``; ``results``: those a finished
+  run leaves (``run.json`` last, naming the ``fingerprint``), by which a workflow job knows the
+  case done (:func:`simulator.outdir.finished`).
 
 Callers go through :meth:`Scene.start`, which prepares the folder before anything runs (made
 and probed for writing; a checkpoint there refused unless resumed or forced; a previous run's
@@ -51,6 +53,7 @@ class Scene:
     outputs: tuple[str, ...]
     plan: Callable[[Any], dict] | None = None
     fingerprint: Callable[[Any], str] | None = None
+    results: tuple[str, ...] = ()
 
     def start(self, config, out_dir, *, resume: bool = False, force: bool = False,
               progress=to_stderr, checkpoint_every_s: float | None = None) -> dict:

@@ -166,11 +166,13 @@ def test_a_case_longer_than_its_time_limit_resumes_and_ends_as_an_uninterrupted_
     timed_out = re.findall(r"SLURM-job '(\d+)' failed, SLURM status is: 'TIMEOUT'", remote)
     assert len(submitted) >= 2, remote[-4000:]
     assert timed_out == submitted[:-1], remote[-4000:]  # every attempt but the last hit the limit
-    # Every segment but the last was stopped by SLURM's SIGTERM and checkpointed. There can be
-    # fewer segments than attempts: an attempt that finishes the case just as its limit falls
-    # is marked TIMEOUT all the same, and its retry runs the case again from the start.
+    # Every segment but the last was stopped by SLURM's SIGTERM and checkpointed. An attempt
+    # that finishes the case just as its limit falls is marked TIMEOUT all the same: its retry
+    # finds the complete results and keeps them (one attempt more than segments).
     ended = [s["ended"] for s in json.loads((case / "run.json").read_text())["segments"]]
-    assert 2 <= len(ended) <= len(submitted), (ended, remote[-4000:])
+    kept = "kept the complete results" in (case.parents[1] / "logs" / "simulate" /
+                                           f"{LONG_CASE}.log").read_text()
+    assert len(ended) >= 2 and len(ended) == len(submitted) - kept, (ended, kept, remote[-4000:])
     assert ended == ["SIGTERM"] * (len(ended) - 1) + ["done"], ended
     assert not (case / "checkpoint.pkl").exists()
     for name in ("steady.nc", "timeseries.nc"):

@@ -15,14 +15,15 @@ measured. One concern per module, in the order a run uses them:
   numbers :func:`preview`).
 
 (The package binds only names that are no submodule's: ``run``, ``fingerprint`` and ``check``
-are functions of :mod:`.loop` and :mod:`.estimate`.)
+are functions of :mod:`.loop`, :mod:`.outputs` and :mod:`.estimate`.)
 """
 from __future__ import annotations
 
 from simulator.scenes.interface import Scene
 from simulator.scenes.shear_cell.estimate import check, preview
-from simulator.scenes.shear_cell.loop import OUTPUTS, fingerprint, run
+from simulator.scenes.shear_cell.loop import OUTPUTS, RESULTS, run
+from simulator.scenes.shear_cell.outputs import fingerprint
 from simulator.scenes.shear_cell.settings import case_from_mapping
 
 SCENE = Scene(name="shear_cell", load=case_from_mapping, check=check, run=run, resumable=True,
-              outputs=OUTPUTS, plan=preview, fingerprint=fingerprint)
+              outputs=OUTPUTS, results=RESULTS, plan=preview, fingerprint=fingerprint)

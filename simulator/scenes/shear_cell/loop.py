@@ -17,8 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-import simulator
-from simulator import interrupt, io, outdir, runner
+from simulator import interrupt, outdir, runner
 from simulator.coupling import step as coupled
 from simulator.scenes.interface import to_stderr
 from simulator.scenes.shear_cell import estimate, measure, outputs
@@ -98,13 +97,9 @@ class Shearing:
 
 #: what a run writes in its folder; a fresh start removes those a previous run left
 OUTPUTS = ("timeseries.nc", "steady.nc", "run.json", "snapshot.nc", "snapshots", "failure.json")
-#: the results written once the shearing is done (removed together if one cannot be written)
+#: the results written once the shearing is done (removed together if one cannot be written;
+#: run.json last)
 RESULTS = ("snapshot.nc", "timeseries.nc", "steady.nc", "run.json")
-
-
-def fingerprint(case: Case) -> str:
-    """What a checkpoint must match to be resumed: the case hash and the package version."""
-    return f"{io.case_hash(case.to_mapping())}-{simulator.__version__}"
 
 
 def run(case: Case, out_dir: str | Path, resume: bool = False, progress=to_stderr,
@@ -130,7 +125,7 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=to_stder
     done = runner.run_steps(
         Progressing(cell.coupling, cell.state, ()), shearing.advance, cell.n_samples, chunk=1,
         checkpoint_path=checkpoint, checkpoint_every_s=checkpoint_every_s,
-        fingerprint=fingerprint(case), resume=resume, progress=bar, until=shearing.steady_now,
+        fingerprint=outputs.fingerprint(case), resume=resume, progress=bar, until=shearing.steady_now,
         on_error=partial(_keep_failure, cell, start, t_run, out_dir), segments=earlier,
         started_s=t_start)
     now = time.perf_counter()

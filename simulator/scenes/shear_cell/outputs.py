@@ -62,6 +62,12 @@ def steady_dataset(ts: dict, case: Case, start_state: dict, costs: dict):
                                  (float(ts["time"][start]), float(ts["time"][-1])))
 
 
+def fingerprint(case: Case) -> str:
+    """What a checkpoint must match to be resumed, and what run.json records so that complete
+    results are known for the run's: the case hash and the package version."""
+    return f"{io.case_hash(case.to_mapping())}-{simulator.__version__}"
+
+
 def write_results(cell: Cell, start: dict, rows: tuple, lbm_steps: int, segments: list,
                   out_dir: Path) -> dict:
     """Write the three result files of a finished run; returns the run record. The wall time
@@ -88,7 +94,7 @@ def write_results(cell: Cell, start: dict, rows: tuple, lbm_steps: int, segments
     io.write_netcdf(steady_ds, out_dir / "steady.nc", h)
     lat = cell.lattice
     record = dict(case=case.key, case_hash=h, simulator_version=simulator.__version__,
-                  case_file=case.to_mapping(), lattice=dict(nx=nx, ny=ny, tau=lat.tau, mach=lat.mach,
+                  fingerprint=fingerprint(case), case_file=case.to_mapping(), lattice=dict(nx=nx, ny=ny, tau=lat.tau, mach=lat.mach,
                                                              dx_si=lat.units.dx_si, dt_si=lat.units.dt_si),
                   margins=lat.margins, n_sub=cell.coupling.n_sub, lbm_steps=lbm_steps,
                   wall_time=wall_s, mlups=costs["mlups"][0], summary=summary,

@@ -260,6 +260,28 @@ def test_a_workflow_job_resumes_its_cases_checkpoint_and_starts_over_on_anothers
     assert_same_results(reference / "out", tmp_path / "other")
 
 
+def test_a_job_retried_after_its_results_were_written_keeps_them_and_reruns_what_is_not_its(
+        reference, tmp_path):
+    # a job killed at its time limit just after the results were written (before its status):
+    # the retry must not run the case again, or a limit that falls at the end never ends
+    case = write_case(tmp_path / "case.yaml")
+    out = tmp_path / "case"
+    shutil.copytree(reference / "out", out)
+    written = {p.name: p.stat().st_mtime_ns for p in out.iterdir()}
+    record = cli.simulate_job(str(case), str(out), str(tmp_path / "s1.json"), str(tmp_path / "log1.txt"))
+    assert record["status"] == "ok" and "kept the complete results" in (tmp_path / "log1.txt").read_text()
+    assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == written  # nothing rewritten
+    # results of another case or version, or an incomplete set, are run again
+    run_record = json.loads((out / "run.json").read_text())
+    io.write_json({**run_record, "fingerprint": f"{run_record['case_hash']}-0.0.0"}, out / "run.json")
+    for k, changed in enumerate(("another version", "a result gone")):
+        log = tmp_path / f"log{k + 2}.txt"
+        record = cli.simulate_job(str(case), str(out), str(tmp_path / f"s{k + 2}.json"), str(log))
+        assert record["status"] == "ok" and "fresh start" in log.read_text(), changed
+        assert_same_results(reference / "out", out)
+        (out / "steady.nc").unlink()
+
+
 @pytest.mark.parametrize("error,code", [
     (lambda: cli.interrupt.Interrupted(signal.SIGTERM, "interrupted by SIGTERM at strain 0.3"), 143),
     (lambda: OSError(errno.EROFS, "Read-only file system", "/results/cases/x"), 4)])
@@ -270,7 +292,7 @@ def test_an_interrupted_or_unwritable_job_writes_no_status_and_exits_with_its_co
     def stopped(*args, **kwargs):
         raise error()
 
-    monkeypatch.setattr(cli, "run_scene", stopped)
+    monkeypatch.setattr(cli, "run_loaded", stopped)
     with pytest.raises(SystemExit) as exit_:
         cli.simulate_job(str(case), str(tmp_path / "out"), str(tmp_path / "status.json"),
                          str(tmp_path / "log.txt"))
