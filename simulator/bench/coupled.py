@@ -13,14 +13,24 @@ Reports medians over ``--reps`` repetitions (after a warm-up that compiles) of
 - ``coupled_mlups``: lattice nodes x coupled steps per second, DEM sub-steps, moving the grains,
   refill and exchange included;
 - ``fluid_mlups``: the same lattice and boundaries with no grains (pure MRT step);
-- ``ratio`` = coupled / fluid (target >= 0.67: coupling + DEM cost <= 50 % on top),
+- ``ratio`` = coupled / fluid,
 - ``path``: ``fused`` (the coupled step's default) or ``link`` (``--path link``, the link-list
   reference of :mod:`simulator.coupling.exchange`),
+- ``parts_ms``: milliseconds per coupled step of each part of :func:`simulator.coupling.step.
+  step` (``hold``, ``dem``, ``move``, ``halo``, ``owner_scan``, ``stream_collide``, or ``fluid``
+  on the link path, ``exchange``, ``checks``), medians over as many further repetitions timed
+  part by part (:mod:`simulator.laps`), and ``fluid_step_ms``, the pure step's time from its
+  rate;
 
-measured interleaved in the same run so that machine noise hits both alike.
+measured interleaved in the same run so that machine noise hits all alike.
+
+``--d-over-dx`` refines the lattice and keeps the scene: the same grains and cell shape in
+units of d (``--nx`` and ``--ny`` are given at d/dx = 8 and scaled), the gap d/8, the fluid's
+dt from the same fastest speed at the same Mach number (so the DEM sub-cycle shortens with it).
 """
 from __future__ import annotations
 
+import copy
 import math
 import time
 
@@ -31,11 +41,12 @@ from simulator.bench.common import FluidSteps, prepare
 from simulator.coupling import step as coupled
 from simulator.dem import contacts as ct
 from simulator.dem.particles import BOTTOM, FREE, make_particles
+from simulator.laps import Laps, no_lap
 from simulator.lbm.boundaries import make_boundaries
 from simulator.lbm.collision import Relaxation
 from simulator.lbm.solver import Fluid, FluidState
 
-D_SI, D_OVER_DX, RHO_S, RHO_F, NU, U_MAX, KN = 2.5e-3, 8.0, 2600.0, 1000.0, 1e-5, 0.28, 1e5
+D_SI, D_OVER_DX, GAP_D, RHO_S, RHO_F, NU, U_MAX, KN = 2.5e-3, 8.0, 1 / 8, 2600.0, 1000.0, 1e-5, 0.28, 1e5
 
 
 def add_arguments(p):
@@ -45,6 +56,8 @@ def add_arguments(p):
     p.add_argument("--threads", type=int, default=1, help="Numba threads")
     p.add_argument("--reps", type=int, default=5, help="timed repetitions of each (>= 5)")
     p.add_argument("--steps", type=int, default=20, help="coupled steps per repetition")
+    p.add_argument("--d-over-dx", type=float, default=D_OVER_DX,
+                   help="grain diameter in nodes (the lattice is scaled from --nx, --ny at 8)")
     p.add_argument("--path", choices=("fused", "link"), default="fused",
                    help="grain boundary: found from the owner map in the fused step (default) "
                         "or the link-list reference (same results to round-off)")
@@ -65,18 +78,26 @@ def packing(nx: int, ny: int, phi: float, r_lu: float, rng):
     return np.array(pos) + 0.05 * rng.standard_normal((len(pos), 2)), row
 
 
-def lattice(nu_si: float = NU) -> units.FluidLattice:
+def lattice(nu_si: float = NU, d_over_dx: float = D_OVER_DX) -> units.FluidLattice:
     """The scene's lattice; its dt is set by U_MAX, so tau - 1/2 is proportional to nu_si."""
-    return units.fluid_lattice(d_si=D_SI, d_over_dx=D_OVER_DX, nu_si=nu_si, rho_si=RHO_F,
+    return units.fluid_lattice(d_si=D_SI, d_over_dx=d_over_dx, nu_si=nu_si, rho_si=RHO_F,
                                u_max_si=U_MAX)
 
 
-def build(nx: int, ny: int, phi: float, fused: bool = True, nu_si: float = NU):
-    lat = lattice(nu_si)
+def scaled(nodes_at_8: int, d_over_dx: float) -> int:
+    """A lattice length given at d/dx = 8, in nodes at ``d_over_dx``."""
+    return int(round(nodes_at_8 * d_over_dx / D_OVER_DX))
+
+
+def build(nx: int, ny: int, phi: float, fused: bool = True, nu_si: float = NU,
+          d_over_dx: float = D_OVER_DX):
+    """The scene on an nx x ny lattice (nodes at ``d_over_dx``)."""
+    lat = lattice(nu_si, d_over_dx)
     u = lat.units
     rng = np.random.default_rng(0)
-    r_lu = D_OVER_DX / 2
+    r_lu = d_over_dx / 2
     pos, row = packing(nx, ny, phi, r_lu, rng)
+    pos[:, 0] += 0.25 * (d_over_dx / D_OVER_DX - 1)  # the same offset from the nodes in d
     vel = 0.005 * rng.standard_normal(pos.shape) * u.dx_si / u.dt_si  # agitation, Mach 0.01
     # The first and last rows are glued in place: the DEM has no walls of its own here, and a
     # free grain that drifted into a lattice wall was pulled on through it (80 x 220 blew up
@@ -86,7 +107,8 @@ def build(nx: int, ny: int, phi: float, fused: bool = True, nu_si: float = NU):
     p = make_particles(pos * u.dx_si, np.full(len(pos), r_lu * u.dx_si), RHO_S, kind=kind, vel=vel)
     law = ct.law_table(ct.PairLaw(KN, 0.5, 0.4))
     fluid = Fluid(Relaxation.mrt(lat.tau), make_boundaries("walls"))
-    c, s = coupled.build(fluid, FluidState.uniform(ny, nx), u, p, law, gap_lu=1.0, fused=fused)
+    c, s = coupled.build(fluid, FluidState.uniform(ny, nx), u, p, law, gap_lu=GAP_D * d_over_dx,
+                         fused=fused)
     return lat, fluid, c, s, pos
 
 
@@ -98,28 +120,44 @@ def _rate(fn, nodes, steps):
 
 def run(args) -> dict:
     prepare(args.reps, args.threads)
-    lat, fluid, c, s, pos = build(args.nx, args.ny, args.phi, args.path == "fused")
-    fluid_steps = FluidSteps(fluid, FluidState.uniform(args.ny, args.nx))
-    cstate = [s]
-
-    def coupled_steps(n):
-        cstate[0] = coupled.advance(c, cstate[0], n)
-
-    nodes = args.nx * args.ny
+    nx, ny = scaled(args.nx, args.d_over_dx), scaled(args.ny, args.d_over_dx)
+    lat, fluid, c, s, pos = build(nx, ny, args.phi, args.path == "fused",
+                                  d_over_dx=args.d_over_dx)
+    fluid_steps = FluidSteps(fluid, FluidState.uniform(ny, nx))
     fluid_steps(4)
-    coupled_steps(2)  # warm-up: compiles (or loads the cache)
+    # Every coupled repetition starts from a copy of the state after the warm-up: the same work
+    # each time, and the undriven scene never runs past its stable stretch (its fluid density
+    # guard trips after ~2000 steps at 80 x 220, benchmarks/coupled.md).
+    start = coupled.advance(c, s, 2)  # warm-up: compiles (or loads the cache)
+    last = [start]
+
+    def coupled_rate(laps: Laps | None = None):
+        state = copy.deepcopy(start)
+        if laps is not None:
+            laps.start()
+        t0 = time.perf_counter()
+        last[0] = coupled.advance(c, state, args.steps, lap=no_lap if laps is None else laps)
+        return nodes * args.steps / (time.perf_counter() - t0) / 1e6
+
+    nodes = nx * ny
     fluid_per = max(4, int(args.steps * 4))  # the fluid step alone is a few times faster
-    f_rates, c_rates = [], []
-    for _ in range(args.reps):  # interleaved: noise hits both alike
+    f_rates, c_rates, parts = [], [], []
+    for _ in range(args.reps):  # interleaved: noise hits all alike
         f_rates.append(_rate(fluid_steps, nodes, fluid_per))
-        c_rates.append(_rate(coupled_steps, nodes, args.steps))
+        c_rates.append(coupled_rate())
+        laps = Laps()
+        coupled_rate(laps)
+        parts.append(laps.seconds)
     fm, cm = float(np.median(f_rates)), float(np.median(c_rates))
-    area = math.pi * (D_OVER_DX / 2) ** 2 * len(pos)
-    return {"benchmark": "coupled", "nx": args.nx, "ny": args.ny, "grains": int(len(pos)),
+    area = math.pi * (args.d_over_dx / 2) ** 2 * len(pos)
+    return {"benchmark": "coupled", "nx": nx, "ny": ny, "grains": int(len(pos)),
             "free_grains": int(np.count_nonzero(s.dem.particles.kind == FREE)),
-            "phi_layer": float(args.phi), "phi_box": float(area / nodes), "d_over_dx": D_OVER_DX,
-            "tau": lat.tau, "n_sub": c.n_sub, "threads": args.threads, "reps": args.reps,
-            "path": args.path,
+            "phi_layer": float(args.phi), "phi_box": float(area / nodes),
+            "d_over_dx": args.d_over_dx, "tau": lat.tau, "n_sub": c.n_sub,
+            "threads": args.threads, "reps": args.reps, "path": args.path,
             "coupled_mlups": cm, "fluid_mlups": fm, "ratio": cm / fm,
+            "parts_ms": {k: 1e3 * float(np.median([p[k] for p in parts])) / args.steps
+                         for k in parts[0]},
+            "fluid_step_ms": 1e3 * nodes / (fm * 1e6),
             "coupled_mlups_all": c_rates, "fluid_mlups_all": f_rates,
-            "contacts_seen": bool(np.abs(cstate[0].dem.particles.force).max() > 0)}
+            "contacts_seen": bool(np.abs(last[0].dem.particles.force).max() > 0)}

@@ -51,6 +51,7 @@ import numpy as np
 from numba import njit, prange
 
 from simulator.coupling.mapping import KERNEL, Mapping, map_grains, nearest_image
+from simulator.laps import no_lap
 from simulator.lbm import solver
 from simulator.lbm.stream import stream_collide
 from simulator.lbm.lattice import EX, EY, OPP, W
@@ -345,22 +346,25 @@ SCAN_BLOCKS = 4
 
 
 def stream_with_grains(fluid: "solver.Fluid", state: "solver.FluidState",
-                       grains: MovingGrains) -> "solver.FluidState":
+                       grains: MovingGrains, lap=no_lap) -> "solver.FluidState":
     """One fluid step with the grains found from the owner map: the halo fillers of ``fluid``
     (walls, periodicity; not the grains, see :func:`with_grains` for the other way), the
     bounce-back into the slots fluid nodes pull (:func:`bounce_back_owned`), then the fused
     kernel on every node. Writes ``grains.force_lu``, ``torque_lu``, ``mass_lu`` as ``apply``
     does and returns the new state (the input one is consumed, as by
     :func:`simulator.lbm.solver.step`), whose solid nodes hold no state of the grains' until
-    :func:`fill_solid`."""
+    :func:`fill_solid`. ``lap(part)`` after each of the three (:mod:`simulator.laps`)."""
     solver.fill_halo(fluid, state)
+    lap("halo")
     bounce_back_owned(state.f, state.nx, grains.mapping.owner, grains.pos_lu, grains.vel_lu,
                       grains.omega_lu, grains.rho_solid, float(grains.galilean_invariant),
                       grains.share_lu, grains.force_lu, grains.torque_lu, grains.mass_lu,
                       SCAN_BLOCKS)
+    lap("owner_scan")
     r = fluid.relaxation
     stream_collide(state.f, state.f_next, state.nx, r.s_e, r.s_eps, r.s_q, r.s_nu,
                    fluid.force_lu[0], fluid.force_lu[1])
+    lap("stream_collide")
     return solver.swapped(state)
 
 

@@ -318,11 +318,14 @@ def boundary_links(owner, solid_start, solid_y, solid_x, ex, ey, moved, old_star
 
 
 @njit(**KERNEL)
-def relist(owner, pos, r_h, moved, old_start, old_y, old_x, ref_pos, margin):
-    """Mark, list and take the margins of the ``moved`` grains, keep the others' lists (one
-    compiled call: the NumPy glue around the separate kernels cost more than the kernels on
-    small lattices). Updates ``ref_pos`` and ``margin`` of the moved grains in place; returns
-    (conflicts, solid_start, solid_y, solid_x)."""
+def relink(owner, pos, r_h, moved, old_start, old_y, old_x, old_link_start, old_link_y,
+           old_link_x, old_link_dir, ref_pos, margin, links):
+    """Mark, list, take the margins of and link (``links``) or count the links of the
+    ``moved`` grains, keep the others' (one compiled call: the NumPy glue around the separate
+    kernels cost more than the kernels themselves on the campaign's lattice). ``owner`` must
+    hold no node of a moved grain (:func:`clear_solid`); updates ``ref_pos`` and ``margin`` of
+    the moved grains in place. Returns (conflicts, solid_start, solid_y, solid_x, link_start,
+    link_y, link_x, link_dir); the link lists are empty without ``links``."""
     n = r_h.shape[0]
     counts = np.empty(n, dtype=np.int64)
     for g in range(n):
@@ -338,7 +341,38 @@ def relist(owner, pos, r_h, moved, old_start, old_y, old_x, ref_pos, margin):
     solid_y = np.empty(solid_start[n], dtype=np.int64)
     solid_x = np.empty(solid_start[n], dtype=np.int64)
     collect_solid(owner, pos, r_h, moved, solid_start, solid_y, solid_x, old_start, old_y, old_x)
-    return conflicts, solid_start, solid_y, solid_x
+    link_start = np.zeros(n + 1, dtype=np.int64)
+    if not links:
+        count_links(owner, solid_start, solid_y, solid_x, EX, EY, moved, old_link_start,
+                    link_start)
+        none = np.empty(0, dtype=np.int64)
+        return conflicts, solid_start, solid_y, solid_x, link_start, none, none, none
+    # kept grains copy their links, a listed one has at most 8 per solid node: allocating only
+    # that (not 8 per solid node for all) avoids faulting in ~7 MB per step at Phi = 0.8
+    capacity = 0
+    for g in range(n):
+        if moved[g]:
+            capacity += 8 * counts[g]
+        else:
+            capacity += old_link_start[g + 1] - old_link_start[g]
+    link_y = np.empty(capacity, dtype=np.int64)
+    link_x = np.empty(capacity, dtype=np.int64)
+    link_dir = np.empty(capacity, dtype=np.int64)
+    boundary_links(owner, solid_start, solid_y, solid_x, EX, EY, moved, old_link_start,
+                   old_link_y, old_link_x, old_link_dir, link_start, link_y, link_x, link_dir)
+    k = link_start[n]
+    return conflicts, solid_start, solid_y, solid_x, link_start, link_y[:k], link_x[:k], link_dir[:k]
+
+
+def mapping_from(owner, r_h, gap_lu, links, ref_pos, margin, moved, listed) -> Mapping:
+    """The :class:`Mapping` of what :func:`relink` returned (``listed``)."""
+    conflicts, solid_start, solid_y, solid_x, link_start, link_y, link_x, link_dir = listed
+    if not links:
+        link_y = link_x = link_dir = _NO_LINKS
+    return Mapping(owner=owner, solid_y=solid_y, solid_x=solid_x, solid_start=solid_start,
+                   link_y=link_y, link_x=link_x, link_dir=link_dir, link_start=link_start,
+                   links=bool(links), r_h=r_h, gap_lu=float(gap_lu), conflicts=int(conflicts),
+                   ref_pos=ref_pos, margin=margin, moved=moved)
 
 
 def _build(owner: np.ndarray, pos: np.ndarray, r_h: np.ndarray, gap_lu: float, links: bool,
@@ -349,36 +383,15 @@ def _build(owner: np.ndarray, pos: np.ndarray, r_h: np.ndarray, gap_lu: float, l
     if old is None:
         moved = np.ones(n, dtype=np.int8)
         empty = np.empty(0, dtype=np.int64)
-        old_solid = (np.zeros(n + 1, dtype=np.int64), empty, empty)
-        old_links = (np.zeros(n + 1, dtype=np.int64), empty, empty, empty)
+        zeros = np.zeros(n + 1, dtype=np.int64)
+        old_lists = (zeros, empty, empty, zeros, empty, empty, empty)
         ref_pos, margin = pos.copy(), np.zeros(n)
     else:
-        old_solid = (old.solid_start, old.solid_y, old.solid_x)
-        old_links = (old.link_start, old.link_y, old.link_x, old.link_dir)
+        old_lists = (old.solid_start, old.solid_y, old.solid_x, old.link_start, old.link_y,
+                     old.link_x, old.link_dir)
         ref_pos, margin = old.ref_pos.copy(), old.margin.copy()
-    conflicts, solid_start, solid_y, solid_x = relist(owner, pos, r_h, moved, *old_solid,
-                                                      ref_pos, margin)
-    link_start = np.zeros(n + 1, dtype=np.int64)
-    if links:
-        # kept grains copy their links, a listed one has at most 8 per solid node: allocating
-        # only that (not 8 per solid node for all) avoids faulting in ~7 MB per step at Phi = 0.8
-        counts = np.diff(solid_start)
-        kept = np.diff(old_links[0])[moved == 0].sum() if old is not None else 0
-        capacity = int(kept + 8 * counts[moved == 1].sum())
-        link_y = np.empty(capacity, dtype=np.int64)
-        link_x = np.empty(capacity, dtype=np.int64)
-        link_dir = np.empty(capacity, dtype=np.int64)
-        boundary_links(owner, solid_start, solid_y, solid_x, EX, EY, moved, *old_links,
-                       link_start, link_y, link_x, link_dir)
-        n_links = link_start[-1]
-        link_y, link_x, link_dir = link_y[:n_links], link_x[:n_links], link_dir[:n_links]
-    else:
-        count_links(owner, solid_start, solid_y, solid_x, EX, EY, moved, old_links[0], link_start)
-        link_y = link_x = link_dir = _NO_LINKS
-    return Mapping(owner=owner, solid_y=solid_y, solid_x=solid_x, solid_start=solid_start,
-                   link_y=link_y, link_x=link_x, link_dir=link_dir, link_start=link_start,
-                   links=bool(links), r_h=r_h, gap_lu=float(gap_lu), conflicts=int(conflicts),
-                   ref_pos=ref_pos, margin=margin, moved=moved)
+    listed = relink(owner, pos, r_h, moved, *old_lists, ref_pos, margin, bool(links))
+    return mapping_from(owner, r_h, gap_lu, links, ref_pos, margin, moved, listed)
 
 
 _NO_LINKS = np.empty(0, dtype=np.int64)

@@ -61,8 +61,8 @@ import numpy as np
 from numba import njit
 
 from simulator.coupling.exchange import MovingGrains, set_equilibrium, solid_velocity
-from simulator.coupling.mapping import (KERNEL, _box, moved_grains, remap,
-                                         wrap_index)
+from simulator.coupling.mapping import (KERNEL, SKIP_GAP_LU, _box, _displaced, clear_solid,
+                                         mapping_from, relink, wrap_index)
 from simulator.lbm.lattice import EX, EY, W
 
 _UNCOVERED = -2  # transient owner mark, only inside :func:`refill_uncovered`
@@ -184,6 +184,41 @@ def mass_shares(link_start, defect, share):
         share[g] = -defect[g] / n if n > 0 else 0.0
 
 
+@njit(**KERNEL)
+def move_kernel(f, nx, owner, pos, vel, omega, r_h, keep_unmoved, ref_pos, margin, old_start,
+                old_y, old_x, old_link_start, old_link_y, old_link_x, old_link_dir, mass_lu,
+                rho_0, links, conserve_mass):
+    """The whole of :func:`move_grains` in one compiled call (the glue of nine separate ones
+    cost more than their work): which grains may have crossed a node (all unless
+    ``keep_unmoved``), cover, clear and relist them, refill, mass defect. Returns (moved,
+    ref_pos, margin, the lists of :func:`simulator.coupling.mapping.relink`, impulse, angular,
+    share, n_covered, n_uncovered); ``ref_pos``, ``margin`` are new arrays, the old lists stay
+    valid."""
+    n = r_h.shape[0]
+    moved = np.ones(n, dtype=np.int8)
+    if keep_unmoved:
+        _displaced(pos, ref_pos, margin, nx, moved)
+    impulse = np.zeros((n, 2))
+    angular = np.zeros(n)
+    defect = mass_lu.copy()
+    n_cov = covered_momentum(f, nx, owner, pos, r_h, moved, rho_0, EX, EY, impulse, angular,
+                             defect)
+    clear_solid(owner, old_start, old_y, old_x, moved)
+    ref_new = ref_pos.copy()
+    margin_new = margin.copy()
+    listed = relink(owner, pos, r_h, moved, old_start, old_y, old_x, old_link_start, old_link_y,
+                    old_link_x, old_link_dir, ref_new, margin_new, links)
+    n_unc = refill_uncovered(f, nx, owner, old_start, old_y, old_x, moved, pos, vel, omega,
+                             rho_0, EX, EY, W, impulse, angular, defect)
+    share = np.zeros(n)
+    link_start, link_y, link_x = listed[4], listed[5], listed[6]
+    if conserve_mass and links:
+        restore_mass(f, link_start, link_y, link_x, defect)
+    elif conserve_mass:  # the fused step adds it as it streams (no link list to walk here)
+        mass_shares(link_start, defect, share)
+    return moved, ref_new, margin_new, listed, impulse, angular, share, n_cov, n_unc
+
+
 def move_grains(grains: MovingGrains, f: np.ndarray, nx: int, pos_lu, vel_lu, omega_lu,
                 conserve_mass: bool = True):
     """Grains at new positions and velocities: remap, refill uncovered nodes in ``f``.
@@ -196,27 +231,23 @@ def move_grains(grains: MovingGrains, f: np.ndarray, nx: int, pos_lu, vel_lu, om
     :func:`simulator.coupling.exchange.stream_with_grains`, which a mapping without link lists
     needs: its mass defect is then in ``share_lu`` instead of already in ``f``). ``grains.mass_lu``
     must be the link mass of the step just taken (the one ``apply`` wrote), as it is when this
-    follows the step.
+    follows the step. The old mapping's solid lists stay valid, its owner map does not (it is
+    the new one's).
     """
-    n = grains.mapping.n_grains
+    old = grains.mapping
+    n = old.n_grains
     pos = np.array(pos_lu, dtype=np.float64).reshape(n, 2)
     vel = np.array(vel_lu, dtype=np.float64).reshape(n, 2)
     omega = np.array(omega_lu, dtype=np.float64).reshape(n)
-    impulse = np.zeros((n, 2))
-    angular = np.zeros(n)
-    defect = grains.mass_lu.copy()
-    old = grains.mapping
-    crossed = moved_grains(old, pos)  # the others crossed no node: nothing to cover or refill
-    n_cov = covered_momentum(f, nx, old.owner, pos, old.r_h, crossed, grains.rho_solid, EX, EY,
-                             impulse, angular, defect)
-    new = remap(old, pos, crossed)
-    n_unc = refill_uncovered(f, nx, new.owner, old.solid_start, old.solid_y, old.solid_x, crossed,
-                             pos, vel, omega, grains.rho_solid, EX, EY, W, impulse, angular,
-                             defect)
-    share = np.zeros(n)
-    if conserve_mass and new.links:
-        restore_mass(f, new.link_start, new.link_y, new.link_x, defect)
-    elif conserve_mass:  # the fused step adds it as it streams (no link list to walk here)
-        mass_shares(new.link_start, defect, share)
-    moved = replace(grains, mapping=new, pos_lu=pos, vel_lu=vel, omega_lu=omega, share_lu=share)
-    return moved, impulse, angular, int(n_cov), int(n_unc)
+    if not np.isfinite(pos).all():
+        raise ValueError("grain positions pos_lu must be finite")
+    # the links of a grain that crossed no node can be kept only with a wide enough gap
+    keep_unmoved = old.gap_lu >= SKIP_GAP_LU
+    moved, ref_pos, margin, listed, impulse, angular, share, n_cov, n_unc = move_kernel(
+        f, nx, old.owner, pos, vel, omega, old.r_h, keep_unmoved, old.ref_pos, old.margin,
+        old.solid_start, old.solid_y, old.solid_x, old.link_start, old.link_y, old.link_x,
+        old.link_dir, grains.mass_lu, grains.rho_solid, old.links, conserve_mass)
+    new = mapping_from(old.owner, old.r_h, old.gap_lu, old.links, ref_pos, margin, moved, listed)
+    moved_grains = replace(grains, mapping=new, pos_lu=pos, vel_lu=vel, omega_lu=omega,
+                           share_lu=share)
+    return moved_grains, impulse, angular, int(n_cov), int(n_unc)

@@ -50,6 +50,7 @@ from simulator.coupling.light import added_mass_si, with_virtual_mass
 from simulator.coupling.refill import move_grains
 from simulator.dem import integrate
 from simulator.dem.particles import Particles
+from simulator.laps import no_lap
 from simulator.lbm import monitor, solver
 from simulator.lbm.lattice import CS2, EX, EY
 from simulator.units import LatticeUnits
@@ -212,21 +213,27 @@ def exchange(grains: MovingGrains, impulse: np.ndarray, angular: np.ndarray) -> 
     return _sum_exchange(grains.force_lu, grains.torque_lu, impulse, angular)
 
 
-def step(c: Coupling, s: CoupledState) -> CoupledState:
-    """One coupled lattice step (see the module docstring)."""
+def step(c: Coupling, s: CoupledState, lap=no_lap) -> CoupledState:
+    """One coupled lattice step (see the module docstring); ``lap(part)`` after each part
+    (:mod:`simulator.laps`: how ``bench coupled`` splits the step's time)."""
     hold_forces(c, s)
     vel_start = s.dem.particles.vel.copy()
+    lap("hold")
     dem = integrate.advance(s.dem, c.n_sub)
+    lap("dem")
     grains, impulse, angular, _, _ = move_grains(s.grains, s.fluid.f, s.fluid.nx,
                                                  *lattice_view(c.units, dem.particles))
+    lap("move")
     if c.fused:
-        fluid = stream_with_grains(c.fluid, s.fluid, grains)
+        fluid = stream_with_grains(c.fluid, s.fluid, grains, lap)
     else:
         fluid = solver.step(with_grains(c.fluid, grains), s.fluid)
-    return CoupledState(fluid=fluid, grains=grains, dem=dem,
-                        force_lu=exchange(grains, impulse, angular), previous_lu=s.force_lu,
-                        vel_start_si=vel_start, vel_before_si=s.vel_start_si,
-                        step=s.step + 1)
+        lap("fluid")
+    force_lu = exchange(grains, impulse, angular)
+    lap("exchange")
+    return CoupledState(fluid=fluid, grains=grains, dem=dem, force_lu=force_lu,
+                        previous_lu=s.force_lu, vel_start_si=vel_start,
+                        vel_before_si=s.vel_start_si, step=s.step + 1)
 
 
 # --------------------------------------------------------------------------- running, checks
@@ -266,17 +273,19 @@ def check(c: Coupling, s: CoupledState, rho_dev_max: float = 0.1, mach_max: floa
 
 
 def advance(c: Coupling, s: CoupledState, n_steps: int, check_every: int = 50,
-            on_step=None) -> CoupledState:
+            on_step=None, lap=no_lap) -> CoupledState:
     """``n_steps`` coupled steps; the grains are checked every step, the fluid every
-    ``check_every`` steps and at the end; ``on_step(state)`` (optional) after every step."""
+    ``check_every`` steps and at the end; ``on_step(state)`` (optional) after every step;
+    ``lap`` as for :func:`step` (the checks are part ``checks``)."""
     for k in range(int(n_steps)):
-        s = step(c, s)
+        s = step(c, s, lap)
         if on_step is not None:
             on_step(s)
         if (k + 1) % check_every == 0 or k + 1 == n_steps:
             check(c, s)
         else:
             check_grains(c, s)
+        lap("checks")
     return s
 
 

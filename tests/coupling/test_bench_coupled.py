@@ -9,10 +9,33 @@ def test_bench_coupled_prints_json_with_the_documented_keys():
                           "--ny", "64", "--reps", "5", "--steps", "2", "--json"],
                          check=True, capture_output=True, text=True, timeout=300).stdout
     result = json.loads(out.strip().splitlines()[-1])
-    for key in ("coupled_mlups", "fluid_mlups", "ratio", "n_sub", "grains", "phi_box", "path"):
+    for key in ("coupled_mlups", "fluid_mlups", "ratio", "n_sub", "grains", "phi_box", "path",
+                "parts_ms", "fluid_step_ms", "d_over_dx"):
         assert key in result
     assert result["grains"] > 20 and 0.6 < result["phi_box"] < 0.85 and result["n_sub"] >= 1
     assert result["ratio"] == result["coupled_mlups"] / result["fluid_mlups"] > 0
+    # every part of the fused step is timed, each took time
+    parts = result["parts_ms"]
+    assert set(parts) == {"hold", "dem", "move", "halo", "owner_scan", "stream_collide",
+                          "exchange", "checks"}
+    assert all(ms > 0 for ms in parts.values())
+
+
+def test_a_finer_lattice_keeps_the_benchmark_scene():
+    # --d-over-dx scales the lattice given at d/dx = 8: the same grains, the same cell in d
+    import math
+
+    from simulator.bench.coupled import packing, scaled
+
+    rng = __import__("numpy").random.default_rng(0)
+    coarse, _ = packing(80, 220, 0.8, 4.0, rng)
+    fine, _ = packing(scaled(80, 32), scaled(220, 32), 0.8, 16.0, rng)
+    assert (scaled(80, 32), scaled(220, 32)) == (320, 880)
+    assert len(fine) == len(coarse)
+    # the layer's packing fraction is the same in both (disk area over the lattice area)
+    phi = [len(p) * math.pi * r * r / (nx * ny) for p, r, nx, ny in
+           ((coarse, 4.0, 80, 220), (fine, 16.0, 320, 880))]
+    assert abs(phi[0] - phi[1]) < 0.02 * phi[0]
 
 
 def test_the_benchmark_scene_at_the_campaign_lattice_keeps_its_grains_off_the_walls():
