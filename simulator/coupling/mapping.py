@@ -351,10 +351,7 @@ def relink(owner, pos, r_h, moved, old_start, old_y, old_x, old_link_start, old_
     # that (not 8 per solid node for all) avoids faulting in ~7 MB per step at Phi = 0.8
     capacity = 0
     for g in range(n):
-        if moved[g]:
-            capacity += 8 * counts[g]
-        else:
-            capacity += old_link_start[g + 1] - old_link_start[g]
+        capacity += 8 * counts[g] if moved[g] else old_link_start[g + 1] - old_link_start[g]
     link_y = np.empty(capacity, dtype=np.int64)
     link_x = np.empty(capacity, dtype=np.int64)
     link_dir = np.empty(capacity, dtype=np.int64)
@@ -367,8 +364,6 @@ def relink(owner, pos, r_h, moved, old_start, old_y, old_x, old_link_start, old_
 def mapping_from(owner, r_h, gap_lu, links, ref_pos, margin, moved, listed) -> Mapping:
     """The :class:`Mapping` of what :func:`relink` returned (``listed``)."""
     conflicts, solid_start, solid_y, solid_x, link_start, link_y, link_x, link_dir = listed
-    if not links:
-        link_y = link_x = link_dir = _NO_LINKS
     return Mapping(owner=owner, solid_y=solid_y, solid_x=solid_x, solid_start=solid_start,
                    link_y=link_y, link_x=link_x, link_dir=link_dir, link_start=link_start,
                    links=bool(links), r_h=r_h, gap_lu=float(gap_lu), conflicts=int(conflicts),
@@ -392,10 +387,6 @@ def _build(owner: np.ndarray, pos: np.ndarray, r_h: np.ndarray, gap_lu: float, l
         ref_pos, margin = old.ref_pos.copy(), old.margin.copy()
     listed = relink(owner, pos, r_h, moved, *old_lists, ref_pos, margin, bool(links))
     return mapping_from(owner, r_h, gap_lu, links, ref_pos, margin, moved, listed)
-
-
-_NO_LINKS = np.empty(0, dtype=np.int64)
-_NO_LINKS.setflags(write=False)
 
 
 def _positions(pos_lu, n: int) -> np.ndarray:
