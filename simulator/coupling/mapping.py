@@ -322,7 +322,7 @@ def relink(owner, pos, r_h, moved, old_start, old_y, old_x, old_link_start, old_
            old_link_x, old_link_dir, ref_pos, margin, links):
     """Mark, list, take the margins of and link (``links``) or count the links of the
     ``moved`` grains, keep the others' (one compiled call: the NumPy glue around the separate
-    kernels cost more than the kernels themselves on the campaign's lattice). ``owner`` must
+    kernels cost more than the kernels themselves on small lattices). ``owner`` must
     hold no node of a moved grain (:func:`clear_solid`); updates ``ref_pos`` and ``margin`` of
     the moved grains in place. Returns (conflicts, solid_start, solid_y, solid_x, link_start,
     link_y, link_x, link_dir); the link lists are empty without ``links``."""

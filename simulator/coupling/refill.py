@@ -188,9 +188,9 @@ def mass_shares(link_start, defect, share):
 def move_kernel(f, nx, owner, pos, vel, omega, r_h, keep_unmoved, ref_pos, margin, old_start,
                 old_y, old_x, old_link_start, old_link_y, old_link_x, old_link_dir, mass_lu,
                 rho_0, links, conserve_mass):
-    """The whole of :func:`move_grains` in one compiled call (the glue of nine separate ones
-    cost more than their work): which grains may have crossed a node (all unless
-    ``keep_unmoved``), cover, clear and relist them, refill, mass defect. Returns (moved,
+    """The whole of :func:`move_grains` in one compiled call (no NumPy glue between nine
+    calls): which grains may have crossed a node (all unless ``keep_unmoved``), cover, clear
+    and relist them, refill, mass defect. Returns (moved,
     ref_pos, margin, the lists of :func:`simulator.coupling.mapping.relink`, impulse, angular,
     share, n_covered, n_uncovered); ``ref_pos``, ``margin`` are new arrays, the old lists stay
     valid."""
