@@ -93,7 +93,6 @@ def sweep(out_dir: Path, names: tuple[str, ...]) -> list[str]:
     return removed
 
 
-
 def finished(out_dir: str | Path, fingerprint: str, results: tuple[str, ...]) -> dict | None:
     """The run record of ``out_dir`` when it holds the complete results of the run of
     ``fingerprint`` (its record, written last, names that fingerprint; every file of ``results``

@@ -46,7 +46,8 @@ from simulator.lbm.boundaries import make_boundaries
 from simulator.lbm.collision import Relaxation
 from simulator.lbm.solver import Fluid, FluidState
 
-D_SI, D_OVER_DX, GAP_D, RHO_S, RHO_F, NU, U_MAX, KN = 2.5e-3, 8.0, 1 / 8, 2600.0, 1000.0, 1e-5, 0.28, 1e5
+D_SI, D_OVER_DX, GAP_D = 2.5e-3, 8.0, 1 / 8
+RHO_S, RHO_F, NU, U_MAX, KN = 2600.0, 1000.0, 1e-5, 0.28, 1e5
 
 
 def add_arguments(p):
@@ -123,6 +124,7 @@ def run(args) -> dict:
     nx, ny = scaled(args.nx, args.d_over_dx), scaled(args.ny, args.d_over_dx)
     lat, fluid, c, s, pos = build(nx, ny, args.phi, args.path == "fused",
                                   d_over_dx=args.d_over_dx)
+    nodes = nx * ny
     fluid_steps = FluidSteps(fluid, FluidState.uniform(ny, nx))
     fluid_steps(4)
     # Every coupled repetition starts from a copy of the state after the warm-up: the same work
@@ -139,7 +141,6 @@ def run(args) -> dict:
         last[0] = coupled.advance(c, state, args.steps, lap=no_lap if laps is None else laps)
         return nodes * args.steps / (time.perf_counter() - t0) / 1e6
 
-    nodes = nx * ny
     fluid_per = max(4, int(args.steps * 4))  # the fluid step alone is a few times faster
     f_rates, c_rates, parts = [], [], []
     for _ in range(args.reps):  # interleaved: noise hits all alike

@@ -61,8 +61,8 @@ import numpy as np
 from numba import njit
 
 from simulator.coupling.exchange import MovingGrains, set_equilibrium, solid_velocity
-from simulator.coupling.mapping import (KERNEL, SKIP_GAP_LU, _box, _displaced, clear_solid,
-                                         mapping_from, relink, wrap_index)
+from simulator.coupling.mapping import (KERNEL, _box, _positions, clear_solid, mapping_from,
+                                         moved_grains, relink, wrap_index)
 from simulator.lbm.lattice import EX, EY, W
 
 _UNCOVERED = -2  # transient owner mark, only inside :func:`refill_uncovered`
@@ -185,19 +185,15 @@ def mass_shares(link_start, defect, share):
 
 
 @njit(**KERNEL)
-def move_kernel(f, nx, owner, pos, vel, omega, r_h, keep_unmoved, ref_pos, margin, old_start,
-                old_y, old_x, old_link_start, old_link_y, old_link_x, old_link_dir, mass_lu,
-                rho_0, links, conserve_mass):
-    """The whole of :func:`move_grains` in one compiled call (no NumPy glue between nine
-    calls): which grains may have crossed a node (all unless ``keep_unmoved``), cover, clear
-    and relist them, refill, mass defect. Returns (moved,
-    ref_pos, margin, the lists of :func:`simulator.coupling.mapping.relink`, impulse, angular,
-    share, n_covered, n_uncovered); ``ref_pos``, ``margin`` are new arrays, the old lists stay
-    valid."""
+def move_kernel(f, nx, owner, pos, vel, omega, r_h, moved, ref_pos, margin, old_start, old_y,
+                old_x, old_link_start, old_link_y, old_link_x, old_link_dir, mass_lu, rho_0,
+                links, conserve_mass):
+    """The cover, relist and refill of :func:`move_grains` in one compiled call (no NumPy glue
+    between seven calls) for the ``moved`` grains (:func:`simulator.coupling.mapping.
+    moved_grains`): cover, clear and relist them, refill, mass defect. Returns (ref_pos,
+    margin, the lists of :func:`simulator.coupling.mapping.relink`, impulse, angular, share,
+    n_covered, n_uncovered); ``ref_pos``, ``margin`` are new arrays, the old lists stay valid."""
     n = r_h.shape[0]
-    moved = np.ones(n, dtype=np.int8)
-    if keep_unmoved:
-        _displaced(pos, ref_pos, margin, nx, moved)
     impulse = np.zeros((n, 2))
     angular = np.zeros(n)
     defect = mass_lu.copy()
@@ -216,7 +212,7 @@ def move_kernel(f, nx, owner, pos, vel, omega, r_h, keep_unmoved, ref_pos, margi
         restore_mass(f, link_start, link_y, link_x, defect)
     elif conserve_mass:  # the fused step adds it as it streams (no link list to walk here)
         mass_shares(link_start, defect, share)
-    return moved, ref_new, margin_new, listed, impulse, angular, share, n_cov, n_unc
+    return ref_new, margin_new, listed, impulse, angular, share, n_cov, n_unc
 
 
 def move_grains(grains: MovingGrains, f: np.ndarray, nx: int, pos_lu, vel_lu, omega_lu,
@@ -236,18 +232,15 @@ def move_grains(grains: MovingGrains, f: np.ndarray, nx: int, pos_lu, vel_lu, om
     """
     old = grains.mapping
     n = old.n_grains
-    pos = np.array(pos_lu, dtype=np.float64).reshape(n, 2)
+    pos = _positions(np.array(pos_lu, dtype=np.float64), n)
     vel = np.array(vel_lu, dtype=np.float64).reshape(n, 2)
     omega = np.array(omega_lu, dtype=np.float64).reshape(n)
-    if not np.isfinite(pos).all():
-        raise ValueError("grain positions pos_lu must be finite")
-    # the links of a grain that crossed no node can be kept only with a wide enough gap
-    keep_unmoved = old.gap_lu >= SKIP_GAP_LU
-    moved, ref_pos, margin, listed, impulse, angular, share, n_cov, n_unc = move_kernel(
-        f, nx, old.owner, pos, vel, omega, old.r_h, keep_unmoved, old.ref_pos, old.margin,
+    moved = moved_grains(old, pos)  # the others crossed no node: nothing to cover or refill
+    ref_pos, margin, listed, impulse, angular, share, n_cov, n_unc = move_kernel(
+        f, nx, old.owner, pos, vel, omega, old.r_h, moved, old.ref_pos, old.margin,
         old.solid_start, old.solid_y, old.solid_x, old.link_start, old.link_y, old.link_x,
         old.link_dir, grains.mass_lu, grains.rho_solid, old.links, conserve_mass)
     new = mapping_from(old.owner, old.r_h, old.gap_lu, old.links, ref_pos, margin, moved, listed)
-    moved_grains = replace(grains, mapping=new, pos_lu=pos, vel_lu=vel, omega_lu=omega,
-                           share_lu=share)
-    return moved_grains, impulse, angular, int(n_cov), int(n_unc)
+    moved_to = replace(grains, mapping=new, pos_lu=pos, vel_lu=vel, omega_lu=omega,
+                       share_lu=share)
+    return moved_to, impulse, angular, int(n_cov), int(n_unc)

@@ -25,9 +25,11 @@ def test_a_finer_lattice_keeps_the_benchmark_scene():
     # --d-over-dx scales the lattice given at d/dx = 8: the same grains, the same cell in d
     import math
 
+    import numpy as np
+
     from simulator.bench.coupled import packing, scaled
 
-    rng = __import__("numpy").random.default_rng(0)
+    rng = np.random.default_rng(0)
     coarse, _ = packing(80, 220, 0.8, 4.0, rng)
     fine, _ = packing(scaled(80, 32), scaled(220, 32), 0.8, 16.0, rng)
     assert (scaled(80, 32), scaled(220, 32)) == (320, 880)

@@ -125,8 +125,8 @@ def run(case: Case, out_dir: str | Path, resume: bool = False, progress=to_stder
     done = runner.run_steps(
         Progressing(cell.coupling, cell.state, ()), shearing.advance, cell.n_samples, chunk=1,
         checkpoint_path=checkpoint, checkpoint_every_s=checkpoint_every_s,
-        fingerprint=outputs.fingerprint(case), resume=resume, progress=bar, until=shearing.steady_now,
-        on_error=partial(_keep_failure, cell, start, t_run, out_dir), segments=earlier,
+        fingerprint=outputs.fingerprint(case), resume=resume, progress=bar,
+        until=shearing.steady_now, on_error=partial(_keep_failure, cell, start, t_run, out_dir), segments=earlier,
         started_s=t_start)
     now = time.perf_counter()
     segments = [*earlier, runner.Segment(earlier[-1].steps_to if earlier else 0, len(done.rows),

@@ -94,8 +94,9 @@ def write_results(cell: Cell, start: dict, rows: tuple, lbm_steps: int, segments
     io.write_netcdf(steady_ds, out_dir / "steady.nc", h)
     lat = cell.lattice
     record = dict(case=case.key, case_hash=h, simulator_version=simulator.__version__,
-                  fingerprint=fingerprint(case), case_file=case.to_mapping(), lattice=dict(nx=nx, ny=ny, tau=lat.tau, mach=lat.mach,
-                                                             dx_si=lat.units.dx_si, dt_si=lat.units.dt_si),
+                  fingerprint=fingerprint(case), case_file=case.to_mapping(),
+                  lattice=dict(nx=nx, ny=ny, tau=lat.tau, mach=lat.mach, dx_si=lat.units.dx_si,
+                               dt_si=lat.units.dt_si),
                   margins=lat.margins, n_sub=cell.coupling.n_sub, lbm_steps=lbm_steps,
                   wall_time=wall_s, mlups=costs["mlups"][0], summary=summary,
                   segments=[dict(samples_from=seg.steps_from, samples_to=seg.steps_to,
