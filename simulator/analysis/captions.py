@@ -16,6 +16,7 @@ import xarray as xr
 
 from simulator.io import write_text
 
+from . import definitions
 from .paper import compare_with_paper, verdict
 
 
@@ -67,6 +68,55 @@ def _fit_values(fits: xr.Dataset) -> dict[str, str]:
             "collapse_mu": collapse("mu", 2), "collapse_phi": collapse("phi", 3)}
 
 
+def _short(verdict_text: str) -> str:
+    """A verdict's words without its numbers (the report's tables carry those)."""
+    return verdict_text.split(":")[0].split(" (")[0]
+
+
+def _definition_values(fits: xr.Dataset) -> dict[str, str]:
+    """Placeholders of the comparison that does not depend on the definition of I
+    (:mod:`.definitions`), or the reason in each why there is none."""
+    keys = ("mu_of_phi", "I_scale", "I_scale_collapse", "placement", "verdicts_with_k",
+            "model_or_definitions")
+    reason = fits.attrs.get("fit_error") or (
+        "not computed: a fits.nc without it, rerun the fit rule" if "I_scale" not in fits else
+        fits["I_scale"].attrs.get("failure_reason") if not np.isfinite(float(fits["I_scale"]))
+        else None)
+    mu_of_phi = ("not computed (no fits)" if "mu_of_phi_rms_paper" not in fits else
+                 f"mu - mu_paper(Phi) has mean {_num(fits['mu_of_phi_mean_paper'], 2)} and rms "
+                 f"{_num(fits['mu_of_phi_rms_paper'], 2)} over the fitted cases")
+    if reason:
+        return {**dict.fromkeys(keys, f"not determined ({reason})"), "mu_of_phi": mu_of_phi}
+    raw = {r["name"]: r for r in compare_with_paper(fits)}
+    scaled = {r["name"]: r for r in compare_with_paper(definitions.scaled(fits))}
+    av, av_k = raw["alpha_v"], scaled["alpha_v"]
+    names = ("alpha_v", "mu_c", "delta_mu", "b", "phi_c", "a")
+    words = {n: (_short(verdict(raw[n], av["status"], av["fitted"])),
+                 _short(verdict(scaled[n], av["status"], av_k["fitted"]))) for n in names}
+    missing = ("misses the tolerance", "outside the tolerance")
+    by_scale = [n for n, (r, k) in words.items() if r in missing and k not in missing]
+    by_model = [n for n, (r, k) in words.items() if k in missing]
+    favoured = definitions.favoured_placement(fits)
+    return {
+        "mu_of_phi": mu_of_phi,
+        "I_scale": f"k = {_num(fits['I_scale'])} +- {_num(fits['I_scale_err'], 2)}",
+        "I_scale_collapse": (f"the rms about the paper's laws is {_num(fits['paper_rms_mu'])} "
+                             f"(mu) and {_num(fits['paper_rms_phi'])} (Phi) at Im, "
+                             f"{_num(fits['I_scale_rms_mu'])} and {_num(fits['I_scale_rms_phi'])} "
+                             "at k Im"),
+        "placement": (f"of the three placements the least chi-square is that of a factor on "
+                      f"{favoured}; with k and alpha_v both free the paper's laws take k = "
+                      f"{_num(fits['I_scale_free'])} and alpha_v = "
+                      f"{_num(fits['I_scale_free_alpha_v'])}"),
+        "verdicts_with_k": "; ".join(f"{n}: {r} raw, {k} with k" for n, (r, k) in words.items()),
+        "model_or_definitions": (
+            ("the constants that miss raw and not with k, " + ", ".join(by_scale) + ", miss by "
+             "a scale on Im" if by_scale else "no constant misses raw and not with k")
+            + "; " + ("those that miss with k too, " + ", ".join(by_model) + ", differ by more "
+                      "than a scale on Im" if by_model else "none misses with k")),
+    }
+
+
 def caption_values(campaign: xr.Dataset, fits: xr.Dataset) -> dict[str, str]:
     """Every placeholder a caption may use, as text, from this run's files."""
     n = int(campaign.sizes.get("case", 0))
@@ -77,7 +127,7 @@ def caption_values(campaign: xr.Dataset, fits: xr.Dataset) -> dict[str, str]:
     return {"n_cases": str(n), "n_failed": str(int(campaign.attrs.get("n_failed", 0))),
             "n_steady": str(_count(campaign, "steady")),
             "n_homogeneous": str(_count(campaign, "homogeneous")),
-            "n_off_load": str(loaded), **_fit_values(fits)}
+            "n_off_load": str(loaded), **_fit_values(fits), **_definition_values(fits)}
 
 
 def fill(template: str, values: dict[str, str], name: str = "caption") -> str:

@@ -17,6 +17,8 @@ Pipeline (:func:`fit_campaign`), on the cases that passed the homogeneity check:
 5. Collapse residuals: rms scatter of μ and Φ about the best fit of the forms (2), (3) against
    Im, against I alone, and against Iv alone (abscissa Iv^½, because Im → (αv Iv)^½ in the
    viscous limit and the forms' b and a absorb the factor αv^½: the comparison is fair).
+6. The comparison with the paper that does not depend on the definition of I (:mod:`.definitions`):
+   μ against the paper's μ(Φ), and the scale k with Im_paper = k·Im.
 
 A fit that cannot be done raises :class:`FitError` (αv, eqs. 2 and 3) or, for the secondary
 results (eqs. 6, 7, exponents, collapse on I or Iv, bootstrap), records NaN together with the
@@ -38,6 +40,7 @@ from simulator import rheology
 from simulator.io import stamp, write_netcdf
 
 from . import layout, lsq
+from .definitions import PLACEMENTS, definition_variables
 from .fitting import (BOOT_PERCENTILES, AlphaV, CoreFits, _constants, bootstrap,
                       collapse_residuals, determine_alpha_v, fit_at, mu_slope, select_cases,
                       viscosities)
@@ -173,6 +176,16 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
     ds = ds.assign_coords(case=("case", cases.case.astype(object), {"long_name": "case identifier"}))
     for name, (v, lname) in per_case.items():
         ds[name] = ("case", v, {"units": "1", "long_name": lname})
+    # μ against Φ and the scale k on Im: the comparison with the paper that does not depend on
+    # how I is defined (:mod:`.definitions`)
+    compared, why = definition_variables(
+        cases, av_value, (av.lower, av.upper) if isinstance(av, AlphaV) else None)
+    failures += [f"definitions: {w}" for w in why]
+    ds = ds.assign_coords(placement=("placement", np.array(list(PLACEMENTS), dtype=object),
+                                     {"long_name": "where a factor k on Im would sit: d, "
+                                      "gamma_dot or the stress scale"}))
+    for name, (dims, v, attrs) in compared.items():
+        ds[name] = (dims, v, attrs)
     ds["n_boot_ok"] = ((), n_ok, {"units": "1", "long_name": "bootstrap resamples that fitted"})
     ds.attrs.update(
         alpha_v_method=method, n_cases_fitted=cases.n, n_boot=n_boot, bootstrap_seed=seed,

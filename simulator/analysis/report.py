@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from functools import partial
 
-from simulator.analysis import figures
+from simulator.analysis import definition_figures, figures
 from simulator.analysis.campaign import open_campaign
 from simulator.analysis.captions import write_captions
 from simulator.analysis.fits import open_fits
@@ -18,12 +18,13 @@ FIGURES = {
     "fig4_viscosities": figures.fig4_viscosities,
     "fig5_anisotropies": figures.fig5_anisotropies,
     "fig6_coordination": figures.fig6_coordination,
+    "fig7_mu_of_phi": definition_figures.fig7_mu_of_phi,
 }
 
 
 def write_report(campaign_path, fits_path, outputs: dict, captions: dict | None = None,
                  templates: dict | None = None) -> None:
-    """Write every file named in ``outputs`` (name -> path): figures and the three tables; and
+    """Write every file named in ``outputs`` (name -> path): figures and the tables; and
     each caption of ``captions`` (name -> path) filled from its template (name -> path) with
     this run's values (:mod:`simulator.analysis.captions`)."""
     campaign, fits = open_campaign(campaign_path), open_fits(fits_path)
@@ -35,6 +36,7 @@ def write_report(campaign_path, fits_path, outputs: dict, captions: dict | None 
     writers["constants"] = (partial(figures.unfitted_constants_table, reason) if reason else
                             partial(figures.constants_table, fits))
     writers |= {"cost": partial(figures.cost_table, campaign, fits=fits),
+                "definitions": partial(definition_figures.definitions_table, fits),
                 "failures": partial(figures.failures_csv, campaign)}
     unknown = sorted(set(outputs) - set(writers))
     if unknown:

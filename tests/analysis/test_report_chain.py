@@ -88,7 +88,7 @@ def test_report_writes_every_declared_file(synthetic_campaign, synthetic_fits, t
     cpath = campaign.write_campaign(synthetic_campaign, tmp_path / "campaign.nc")
     fpath = fits.write_fits(synthetic_fits, tmp_path / "fits.nc")
     outputs = {name: tmp_path / f"{name}.png" for name in report.FIGURES}
-    outputs |= {name: tmp_path / f"{name}.csv" for name in ("constants", "cost", "failures")}
+    outputs |= {name: tmp_path / f"{name}.csv" for name in ("constants", "definitions", "cost", "failures")}
     report.write_report(cpath, fpath, outputs)
     for path in outputs.values():
         assert path.stat().st_size > 0

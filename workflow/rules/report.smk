@@ -4,8 +4,9 @@ FIGURES = {
     "fig4_viscosities": "Effective viscosities",
     "fig5_anisotropies": "Friction and anisotropies",
     "fig6_coordination": "Coordination number",
+    "fig7_mu_of_phi": "mu against Phi and the scale on Im",
 }
-TABLES = ["constants", "cost", "failures"]
+TABLES = ["constants", "definitions", "cost", "failures"]
 
 
 rule report:

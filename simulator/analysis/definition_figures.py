@@ -1,0 +1,110 @@
+"""The report's files of the comparison that does not depend on the definition of I
+(:mod:`.definitions`): μ against Φ beside the paper's μ(Φ), the collapse at k·Im, and the
+constants' verdicts raw and with k."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import xarray as xr
+
+from simulator import rheology
+from simulator.io import write_text
+
+from . import definitions
+from .figures import _csv, _log_x, _missing, _plotted, _save, _scatter, alpha_v_label, has_fits
+from .paper import PAPER, compare_with_paper, verdict
+
+#: the constants the paper's Table/eqs. (1)-(3) give, in the order the report lists them
+CONSTANTS = ("alpha_v", "mu_c", "delta_mu", "b", "phi_c", "a")
+
+
+def _paper(name: str) -> float:
+    return PAPER[name][0]
+
+
+def fig7_mu_of_phi(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
+    """μ against Φ with the paper's μ(Φ) (no definition of I enters), and μ, Φ against k·Im with
+    the paper's eqs. (2), (3) at the paper's constants."""
+    c = _plotted(campaign, fits)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    phi = np.linspace(float(c["phi"].min()) - 0.01, min(float(c["phi"].max()) + 0.01,
+                                                         _paper("phi_c")), 200)
+    ax = axes[0]
+    _scatter(ax, c, "phi", "mu", yerr="mu_std", xerr="phi_std")
+    lines = ax.plot(phi, definitions.mu_of_phi_paper(phi), "k--", label="paper, eqs. (2)+(3)")
+    compared = has_fits(fits) and "I_scale" in fits  # a fits.nc of an earlier version lacks it
+    if compared:
+        Im = np.clip(rheology.Im_of_phi(phi, float(fits["phi_c"]), float(fits["a"])), 0, None)
+        if np.isfinite(float(fits["delta_mu"])):
+            mu = rheology.mu_of_Im(Im, *(float(fits[n]) for n in ("mu_c", "delta_mu", "b")))
+        else:  # eq. (2) in its linear limit (fits.fit_mu)
+            mu = float(fits["mu_c"]) + float(fits["mu_slope"]) * Im
+        lines += ax.plot(phi, mu, "k-", label="fit, eqs. (2)+(3)")
+        ax.set_title(f"μ − μ_paper(Φ): rms {float(fits['mu_of_phi_rms_paper']):.3g}, "
+                     f"mean {float(fits['mu_of_phi_mean_paper']):+.3g}", fontsize=8)
+    ax.legend(handles=lines, fontsize=7)
+    ax.set_xlabel("Φ")
+    ax.set_ylabel("μ")
+    k = float(fits["I_scale"]) if compared else np.nan
+    if np.isfinite(k):
+        c["kIm"] = ("case", k * c["Im"].values)
+        x = np.geomspace(max(float(c["kIm"].min()) / 2, 1e-4), float(c["kIm"].max()) * 2, 200)
+        laws = (("mu", "μ", rheology.mu_of_Im(x, _paper("mu_c"), _paper("delta_mu"), _paper("b")),
+                 "I_scale_rms_mu", "paper_rms_mu"),
+                ("phi", "Φ", rheology.phi_of_Im(x, _paper("phi_c"), _paper("a")),
+                 "I_scale_rms_phi", "paper_rms_phi"))
+        for ax, (y, label, curve, rms_k, rms_raw) in zip(axes[1:], laws):
+            _scatter(ax, c, "kIm", y, yerr=y + "_std", legend=y == "phi")
+            ax.plot(x, curve, "k--", label="paper")
+            ax.set_title(f"rms about the paper's law {float(fits[rms_k]):.3g} at k·Im "
+                         f"({float(fits[rms_raw]):.3g} at Im)", fontsize=8)
+            _log_x(ax, f"k·Im, k = {k:.3f} ± {float(fits['I_scale_err']):.3f} "
+                       f"({alpha_v_label(fits)})")
+            ax.set_ylabel(label)
+    else:
+        reason = (fits["I_scale"].attrs.get("failure_reason", "") if compared else
+                  fits.attrs.get("fit_error") or "a fits.nc without it: rerun the fit rule")
+        for ax in axes[1:]:
+            ax.text(0.5, 0.5, f"k not determined:\n{reason}", ha="center", va="center",
+                    fontsize=7, wrap=True, transform=ax.transAxes)
+            ax.set_axis_off()
+    _missing(fig, fits)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def definitions_table(fits: xr.Dataset, path) -> Path:
+    """CSV: each constant of eqs. (1)-(3) raw and in the paper's definition of Im (with k), each
+    with its verdict against the paper's tolerance; then the rms and k rows."""
+    cols = ["name", "fitted", "err", "verdict", "with_k", "with_k_err", "verdict_with_k", "paper",
+            "tolerance"]
+    if not has_fits(fits) or "I_scale" not in fits or not np.isfinite(float(fits["I_scale"])):
+        reason = (fits.attrs.get("fit_error") or ("a fits.nc without it: rerun the fit rule"
+                  if "I_scale" not in fits else fits["I_scale"].attrs.get("failure_reason", "")))
+        return write_text(_csv([{"name": "all", "verdict": f"not compared: {reason}"}], cols),
+                          path)
+    raw = {r["name"]: r for r in compare_with_paper(fits)}
+    scaled = {r["name"]: r for r in compare_with_paper(definitions.scaled(fits))}
+    av = raw["alpha_v"]
+    rows = []
+    for name in CONSTANTS:
+        r, s = raw[name], scaled[name]
+        rows.append({"name": name, "fitted": r["fitted"], "err": r["err"],
+                     "verdict": verdict(r, av["status"], av["fitted"]),
+                     "with_k": s["fitted"], "with_k_err": s["err"],
+                     "verdict_with_k": verdict(s, av["status"], scaled["alpha_v"]["fitted"]),
+                     "paper": r["paper"], "tolerance": r["tolerance"]})
+    for name in ("mu_of_phi_rms_paper", "mu_of_phi_mean_paper", "paper_rms_mu", "paper_rms_phi",
+                 "I_scale", "I_scale_rms_mu", "I_scale_rms_phi"):
+        rows.append({"name": name, "fitted": float(fits[name]),
+                     "err": float(fits["I_scale_err"]) if name == "I_scale" else "",
+                     "verdict": fits[name].attrs["long_name"]})
+    chi2 = fits["I_scale_placement_chi2"]
+    for p in chi2["placement"].values:
+        rows.append({"name": f"placement_{p}", "fitted": float(chi2.sel(placement=p)),
+                     "verdict": f"chi2 with k on {p} (k = "
+                                f"{float(fits['I_scale_placement_k'].sel(placement=p)):.3g})"
+                                + (", favoured" if p == definitions.favoured_placement(fits) else "")})
+    return write_text(_csv(rows, cols), path)
