@@ -54,8 +54,20 @@ def _fit_values(fits: xr.Dataset) -> dict[str, str]:
     if np.isfinite(float(fits.attrs.get("run_to_run_mu", np.nan))):
         floor = (f"mu {_num(fits.attrs['run_to_run_mu'], 2)}, Phi "
                  f"{_num(fits.attrs['run_to_run_phi'], 2)} ({floor})")
-    eq7 = ("eq. (7) is fitted" if fits["ct_b"].attrs.get("status") == "fitted" else
-           "eq. (7) is not fitted: " + fits["ct_b"].attrs.get("failure_reason", "no finite value"))
+    ct_form = fits["ct_mu_slope"].attrs.get("fitted_form") if "ct_mu_slope" in fits else None
+    if fits["ct_b"].attrs.get("status") == "fitted":
+        eq7 = "eq. (7) is fitted in full (mu_c, delta_mu and b)"
+    elif ct_form == "eq7_linear":
+        eq7 = ("eq. (7) is fitted in its limit b X >> 1, ct = mu_c X^2 + (delta_mu / b) X: "
+               f"mu_c = {_num(fits['ct_mu_c'])} +- {_num(fits['ct_mu_c_err'], 2)}, ct_mu_slope = "
+               f"{_num(fits['ct_mu_slope'])} +- {_num(fits['ct_mu_slope_err'], 2)}; ")
+        eq7 += ("as eq. (2), delta_mu and b apart need cases that reach Im ~ b" if linear else
+                "eq. (2) on the same cases determines delta_mu and b apart, so this limit is not "
+                "that of Im << b: X = a Phi/(phi_c - Phi) at eq. (6)'s a and phi_c "
+                f"({_num(fits['cn_a'])}, {_num(fits['cn_phi_c'], 4)}) is not 1/Im at eq. (3)'s "
+                f"({_num(fits['a'])}, {_num(fits['phi_c'], 4)})")
+    else:
+        eq7 = "eq. (7) is not fitted: " + fits["ct_b"].attrs.get("failure_reason", "no finite value")
 
     def collapse(q, eq):
         rms = {x: _num(fits[f"collapse_rms_{x}_{q}"]) for x in ("Im", "I", "Iv")}

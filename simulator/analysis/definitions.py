@@ -22,7 +22,7 @@ one the data favour. The free fit (k and αv' both) says how far the best placem
 best the paper's laws can do at all.
 
 The constants "with k" (:func:`scaled`) are the campaign's fitted constants in the paper's
-definition: b·k, a/k, (δμ/b)/k, αv·k^m for the favoured placement; μc, δμ and Φc unchanged.
+definition: b·k, a/k, (δμ/b)/k (of eqs. 2 and 7), αv·k^m for the favoured placement; μc, δμ and Φc unchanged.
 """
 from __future__ import annotations
 
@@ -43,7 +43,7 @@ PLACEMENTS = {"d": 2, "gamma_dot": 1, "stress": 0}
 K_RANGE = (1e-2, 1e2)  # searched on a log scale; beyond it k is not determined
 
 #: how each constant transforms into the paper's definition: value · k^power
-POWERS = {"b": 1, "a": -1, "mu_slope": -1, "cn_a": -1, "ct_b": 1}
+POWERS = {"b": 1, "a": -1, "mu_slope": -1, "cn_a": -1, "ct_b": 1, "ct_mu_slope": -1}
 
 
 def _p(name: str) -> float:

@@ -185,6 +185,12 @@ def fig4_viscosities(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
         if np.all(np.isfinite(fitted)):
             p = phi[phi < fitted[1]]
             lines += ax.plot(p, law(p, *fitted), "k-", label=f"fit eq. ({6 if y == 'cn' else 7})")
+        elif y == "ct" and np.all(np.isfinite(fitted[:3])) and "ct_mu_slope" in fits and \
+                np.isfinite(float(fits["ct_mu_slope"])):  # eq. (7) in its limit Im << b
+            p = phi[phi < fitted[1]]
+            X = fitted[0] * p / (fitted[1] - p)
+            lines += ax.plot(p, fitted[2] * X**2 + float(fits["ct_mu_slope"]) * X, "k-",
+                             label="fit, eq. (7) at Im ≪ b")
         lines += ax.plot(phi[below_paper], law(phi[below_paper], *ref_args), "k--", label="paper")
         ax.set_yscale("log")
         v = c[y].values  # the curves diverge at Φc: frame the data, not the asymptote
@@ -258,6 +264,12 @@ def constants_table(fits: xr.Dataset, path) -> Path:
                      "err": float(fits["mu_slope_err"]), "err_cov": float(fits["mu_slope_err"]),
                      "paper": _paper("delta_mu") / _paper("b"), "tolerance": "none",
                      "verdict": "delta_mu / b, no tolerance in the campaign issue"})
+    if "ct_mu_slope" in fits:  # the same from eq. (7)
+        rows.append({"name": "ct_mu_slope", "fitted": float(fits["ct_mu_slope"]),
+                     "err": float(fits["ct_mu_slope_err"]),
+                     "err_cov": float(fits["ct_mu_slope_err"]),
+                     "paper": _paper("delta_mu") / _paper("b"), "tolerance": "none",
+                     "verdict": "delta_mu / b from eq. (7), no tolerance in the campaign issue"})
     rms = [{"name": f"collapse_rms_{x}_{q}", "fitted": float(fits[f"collapse_rms_{x}_{q}"])}
            for q in ("mu", "phi") for x in ("Im", "I", "Iv")]
     return write_text(_csv(rows + rms, cols), path)

@@ -42,7 +42,7 @@ from simulator.io import stamp, write_netcdf
 from . import layout, lsq
 from .definitions import PLACEMENTS, definition_variables
 from .fitting import (BOOT_PERCENTILES, AlphaV, CoreFits, _constants, bootstrap,
-                      collapse_residuals, determine_alpha_v, fit_at, mu_slope, select_cases,
+                      collapse_residuals, determine_alpha_v, fit_at, mu_slope, select_cases, slope_of,
                       viscosities)
 from .lsq import FitError
 from .paper import LONG_NAMES, PAPER
@@ -141,6 +141,15 @@ def fit_campaign(campaign: xr.Dataset, alpha_v: float | None = None, n_boot: int
                                   "fitted_form": core.mu.form})
     ds["mu_slope_err"] = ((), slope_err, {"units": "1", "long_name": "1-sigma error of mu_slope "
                                           "from the fit covariance at fixed alpha_v"})
+    if isinstance(core.ct, FitError):
+        ct_slope, ct_slope_err, ct_form = np.nan, np.nan, "not fitted"
+    else:
+        (ct_slope, ct_slope_err), ct_form = slope_of(core.ct), core.ct.form
+    ds["ct_mu_slope"] = ((), ct_slope, {"units": "1", "long_name": "delta_mu / b from eq. (7): "
+                                        "its slope at Im << b, measured even where delta_mu and b "
+                                        "are not apart", "fitted_form": ct_form})
+    ds["ct_mu_slope_err"] = ((), ct_slope_err, {"units": "1", "long_name": "1-sigma error of "
+                                                "ct_mu_slope from the fit covariance at fixed alpha_v"})
     if isinstance(av, AlphaV):
         ds["alpha_v_lower"] = ((), av.lower, {"units": "1", "long_name": "lower end of the 1-sigma interval of alpha_v"})
         ds["alpha_v_upper"] = ((), av.upper, {"units": "1", "long_name": "upper end of the 1-sigma interval of alpha_v"})
@@ -207,10 +216,18 @@ def _result_for(core: CoreFits, name: str):
         return None
     if core.mu.form == "eq2_linear" and name in ("delta_mu", "b"):
         slope, err = mu_slope(core)
-        return FitError(f"eq2: b runs to its search bound {lsq.EQ2.theta_range(None)[2]:g}: mu is "
+        return FitError(f"eq2: b runs to its search bound {lsq.SCALE_RANGE[1]:g}: mu is "
                         f"linear in Im over the fitted cases (Im << b), which measures mu_c and "
                         f"the slope delta_mu / b = {slope:.3g} +- {err:.2g} (mu_slope), not "
                         "delta_mu and b apart")
+    linear_ct = not isinstance(core.ct, FitError) and core.ct.form == "eq7_linear"
+    if linear_ct and name in ("ct_delta_mu", "ct_b"):
+        slope, err = slope_of(core.ct)
+        return FitError(f"eq7: b runs to its search bound {lsq.SCALE_RANGE[1]:g}: over the "
+                        "fitted cases ct follows the limit b X >> 1 of eq. (7), ct = mu_c X^2 + "
+                        "(delta_mu / b) X with X = a Phi/(phi_c - Phi) at eq. (6)'s a and phi_c, "
+                        f"which measures mu_c and the slope delta_mu / b = {slope:.3g} +- "
+                        f"{err:.2g} (ct_mu_slope), not delta_mu and b apart")
     if name in core.mu.names:
         return core.mu
     if name in core.phi.names:

@@ -241,14 +241,40 @@ def fit_mu(Im, sIm, cases: Cases) -> lsq.FitResult:
     return lsq.weighted_fit(lsq.EQ2, Im, cases.mu, cases.mu_err, sIm)  # raises, with the reason
 
 
-def mu_slope(core: CoreFits) -> tuple[float, float]:
-    """δμ/b (the slope of eq. 2 at Im ≪ b) and its covariance error."""
-    fit = core.mu
-    if fit.form == "eq2_linear":
+def fit_ct(phi, sphi, ct, ct_err, a: float, phi_c: float) -> lsq.FitResult:
+    """Eq. (7) at a, Φc of eq. (6), or its limit ct = μc X² + (δμ/b) X where b runs to its upper
+    search bound: eq. (7) is eq. (2) in the viscous view, so where every case has Im ≪ b it
+    measures μc and δμ/b but not δμ and b apart, exactly as :func:`fit_mu`."""
+    form = lsq.eq7_form(a, phi_c)
+    free = lsq.weighted_fit(form, phi, ct, ct_err, sphi, strict=False)
+    if not free.notes:
+        return free
+    if free.as_dict()["b"] >= form.theta_range(phi)[2]:
+        return lsq.weighted_fit(lsq.eq7_linear_form(a, phi_c), phi, ct, ct_err, sphi)
+    return lsq.weighted_fit(form, phi, ct, ct_err, sphi)  # raises, with the reason
+
+
+def _bracket(fit: lsq.FitResult):
+    """Eq. (7)'s bracket μ(X) = ct/X² at the fitted constants (X = 1/Im)."""
+    if fit.form == "eq7_linear":
+        mu_c, slope = fit.values
+        return lambda X: mu_c + slope / X
+    mu_c, delta_mu, b = fit.values
+    return lambda X: mu_c + delta_mu / (1.0 + b * X)
+
+
+def slope_of(fit: lsq.FitResult) -> tuple[float, float]:
+    """δμ/b of eq. (2) or (7) (its slope at Im ≪ b) and its covariance error."""
+    if fit.form in ("eq2_linear", "eq7_linear"):
         return float(fit.values[1]), float(fit.errors[1])
     d, b = fit.values[1], fit.values[2]
     var = (fit.cov[1, 1] / b**2 + d**2 * fit.cov[2, 2] / b**4 - 2 * d * fit.cov[1, 2] / b**3)
     return float(d / b), float(np.sqrt(max(var, 0.0)))
+
+
+def mu_slope(core: CoreFits) -> tuple[float, float]:
+    """δμ/b (the slope of eq. 2 at Im ≪ b) and its covariance error."""
+    return slope_of(core.mu)
 
 
 def fit_at(cases: Cases, alpha_v: float) -> CoreFits:
@@ -264,11 +290,11 @@ def fit_at(cases: Cases, alpha_v: float) -> CoreFits:
         ct_fit = ct_exp = FitError(f"eq7: needs a, phi_c from eq6, which failed ({cn_fit})")
     else:
         a, phi_c = cn_fit.values
-        ct_fit = _try(lsq.weighted_fit, lsq.eq7_form(a, phi_c), p, ct, ct_err, sp)
+        ct_fit = _try(fit_ct, p, sp, ct, ct_err, a, phi_c)
         if isinstance(ct_fit, FitError):
             ct_exp = FitError(f"eq7_exponent: needs the eq7 fit, which failed ({ct_fit})")
         else:
-            ct_exp = _try(lsq.weighted_fit, lsq.eq7_exponent_form(*ct_fit.values, a),
+            ct_exp = _try(lsq.weighted_fit, lsq.eq7_exponent_form(_bracket(ct_fit), a),
                           p, np.log(ct), ct_err / ct, sp)
     return CoreFits(alpha_v, mu, phi, cn_fit, cn_exp, ct_fit, ct_exp)
 
@@ -301,11 +327,15 @@ def _constants(core: CoreFits) -> dict[str, float]:
     if core.mu.form == "eq2_linear":  # δμ and b are not determined apart (fit_mu)
         mu = {"mu_c": mu["mu_c"], "delta_mu": np.nan, "b": np.nan}
     out = {"alpha_v": core.alpha_v, **mu, **core.phi.as_dict()}
+    ct = core.ct
+    if not isinstance(ct, FitError) and ct.form == "eq7_linear":  # as eq. (2) above
+        ct = {"mu_c": ct.as_dict()["mu_c"], "delta_mu": np.nan, "b": np.nan}
     for prefix, res, keep in (("cn_", core.cn, ("a", "phi_c")), ("cn_", core.cn_exponent, ("exponent",)),
-                              ("ct_", core.ct, ("mu_c", "delta_mu", "b")),
+                              ("ct_", ct, ("mu_c", "delta_mu", "b")),
                               ("ct_", core.ct_exponent, ("exponent",))):
         for k in keep:
-            out[prefix + k] = np.nan if isinstance(res, FitError) else res.as_dict()[k]
+            out[prefix + k] = (np.nan if isinstance(res, FitError) else
+                               res[k] if isinstance(res, dict) else res.as_dict()[k])
     return out
 
 

@@ -92,12 +92,15 @@ def _phi_c_range(phi):
     return float(np.max(phi)), 1e-7, 1.0 - float(np.max(phi))
 
 
-#: Eq. (2): μ(Im) = μc + δμ/(1 + b/Im); b searched in [1e-4, 1e2] (data span Im ~ 1e-3..1).
+#: the search range of b in eqs. (2) and (7), and of a in eq. (3) (data span Im ~ 1e-3..1)
+SCALE_RANGE = (1e-4, 1e2)
+
+#: Eq. (2): μ(Im) = μc + δμ/(1 + b/Im); b searched in SCALE_RANGE.
 EQ2 = Form(
     "eq2", ("mu_c", "delta_mu", "b"), "b", _eq2_basis,
     lambda c, t: np.array([c[0], c[1], t]),
     lambda x, p: rheology.mu_of_Im(x, *p),
-    lambda x: (0.0, 1e-4, 1e2),
+    lambda x: (0.0, *SCALE_RANGE),
 )
 
 #: The limit Im ≪ b of eq. (2): μ = μc + (δμ/b) Im. Where the fitted cases reach only Im ≪ b,
@@ -111,12 +114,12 @@ EQ2_LINEAR = Form(
     lambda x: (0.0, 1.0, 1.0),
 )
 
-#: Eq. (3): Φ(Im) = Φc/(1 + a Im); a searched in [1e-4, 1e2].
+#: Eq. (3): Φ(Im) = Φc/(1 + a Im); a searched in SCALE_RANGE.
 EQ3 = Form(
     "eq3", ("phi_c", "a"), "a", _eq3_basis,
     lambda c, t: np.array([c[0], t]),
     lambda x, p: rheology.phi_of_Im(x, *p),
-    lambda x: (0.0, 1e-4, 1e2),
+    lambda x: (0.0, *SCALE_RANGE),
 )
 
 #: Eq. (6): cn(Φ) = a² (Φ/(Φc − Φ))², x = Φ; Φc searched above the largest Φ.
@@ -147,7 +150,27 @@ def eq7_form(a: float, phi_c: float) -> Form:
         "eq7", ("mu_c", "delta_mu", "b"), "b", basis,
         lambda c, t: np.array([c[0], c[1], t]),
         lambda x, p: rheology.ct_of_phi(x, a, phi_c, *p),
-        lambda x: (0.0, 1e-4, 1e2),
+        lambda x: (0.0, *SCALE_RANGE),
+    )
+
+
+def eq7_linear_form(a: float, phi_c: float) -> Form:
+    """The limit b X ≫ 1 (Im ≪ b) of eq. (7): ct = μc X² + (δμ/b) X, X = aΦ/(Φc−Φ), a and Φc held.
+
+    Eq. (7) is eq. (2) over Im² with Im = 1/X: where eq. (2) is linear in Im over the cases, eq. (7)
+    measures μc and the slope δμ/b but not δμ and b apart (b runs to its upper search bound), as
+    ``EQ2_LINEAR``; no nonlinear parameter (θ fixed at 1, unused).
+    """
+
+    def basis(phi, _):
+        X = a * phi / (phi_c - phi)
+        return np.zeros_like(phi), np.column_stack([X**2, X])
+
+    return Form(
+        "eq7_linear", ("mu_c", "slope"), "none", basis,
+        lambda c, t: np.array([c[0], c[1]]),
+        lambda x, p: (a * x / (phi_c - x)) ** 2 * p[0] + (a * x / (phi_c - x)) * p[1],
+        lambda x: (0.0, 1.0, 1.0),
     )
 
 
@@ -272,21 +295,23 @@ def weighted_fit(form: Form, x, y, sigma_y, sigma_x=None, strict=True) -> FitRes
                      float(np.sqrt(np.mean(resid**2))), n, tuple(notes))
 
 
-def eq7_exponent_form(mu_c: float, delta_mu: float, b: float, a: float) -> Form:
-    """log ct = n log(a Φ/(Φc−Φ)) + log{μc + δμ/(1 + b X)}: the divergence exponent n of ct.
+def eq7_exponent_form(bracket: Callable, a: float) -> Form:
+    """log ct = n log(a Φ/(Φc−Φ)) + log bracket(X): the divergence exponent n of ct.
 
-    The bracket (eq. 7) is held at the eq. (7) fit, with X evaluated at the fitted a; the
-    prefactor and Φc are free with n, as in ``EQ6_EXPONENT`` (paper: n = 2).
+    ``bracket(X)`` is eq. (7)'s μc + δμ/(1 + b X) (or its limit μc + (δμ/b)/X) held at the
+    eq. (7) fit, with X evaluated at the fitted a; the prefactor and Φc are free with n, as in
+    ``EQ6_EXPONENT`` (paper: n = 2).
     """
 
     def basis(phi, phi_c):
-        X = a * phi / (phi_c - phi)
-        offset = np.log(mu_c + delta_mu / (1.0 + b * X))
-        return offset, np.column_stack([np.ones_like(phi), np.log(phi / (phi_c - phi))])
+        inside = bracket(a * phi / (phi_c - phi))
+        if not np.all(inside > 0):  # its log is the offset: a friction must be positive
+            raise FitError("eq7_exponent: the bracket of eq. (7) at its fitted constants is not "
+                           f"positive at every case (min {np.min(inside):.3g})")
+        return np.log(inside), np.column_stack([np.ones_like(phi), np.log(phi / (phi_c - phi))])
 
     def model(phi, p):
-        X = a * phi / (p[1] - phi)
-        return (np.log(mu_c + delta_mu / (1.0 + b * X))
+        return (np.log(bracket(a * phi / (p[1] - phi)))
                 + p[2] * np.log(p[0] * phi / (p[1] - phi)))
 
     return Form(

@@ -270,6 +270,32 @@ def test_where_mu_is_linear_in_Im_mu_c_alpha_v_and_the_slope_are_still_fitted(tm
         assert "linear in Im" in f[name].attrs["failure_reason"]
         assert f"{name}_err_boot" not in f.attrs["fit_failures"]  # no error, and no false count
     figures.fig3_collapse(ds, f, tmp_path / "fig3.png")  # draws the line, not a NaN curve
+    # Eq. (7) is eq. (2) over Im²: the same campaign puts it in its limit b X >> 1 (seeds 0 and 1
+    # do, 2 and 3 fit an interior b of 13-34 with the same slope), with mu_c and the slope
+    # delta_mu / b = 1.5 measured and delta_mu, b not apart
+    assert f["ct_mu_slope"].attrs["fitted_form"] == "eq7_linear"
+    assert abs(float(f["ct_mu_slope"]) - 1.5) < 4 * float(f["ct_mu_slope_err"])
+    assert abs(float(f["ct_mu_c"]) - 0.27) < 4 * float(f["ct_mu_c_err"])
+    for name in ("ct_delta_mu", "ct_b"):
+        assert np.isnan(float(f[name])) and "b X >> 1" in f[name].attrs["failure_reason"]
+    assert f["ct_exponent"].attrs["status"] == "fitted"  # on the limit's bracket
+    assert abs(float(f["ct_exponent"]) - 2.0) < 4 * float(f["ct_exponent_err"])
+    figures.fig4_viscosities(ds, f, tmp_path / "fig4.png")
+
+
+def test_the_linear_limit_of_eq7_is_exact_on_its_curve():
+    # ct = mu_c X² + s X exactly, X = a Phi/(phi_c - Phi): both to round-off, dof n - 2
+    phi = np.linspace(0.6, 0.8, 12)
+    X = 0.5 * phi / (0.81 - phi)
+    res = lsq.weighted_fit(lsq.eq7_linear_form(0.5, 0.81), phi, 0.27 * X**2 + 1.4 * X,
+                           np.full_like(phi, 0.01))
+    assert np.allclose(res.values, [0.27, 1.4], rtol=0, atol=1e-10) and res.dof == 10
+
+
+def test_ct_mu_slope_of_eq7_is_its_delta_mu_over_b(synthetic_fits):
+    assert synthetic_fits["ct_mu_slope"].attrs["fitted_form"] == "eq7"
+    ratio = float(synthetic_fits["ct_delta_mu"]) / float(synthetic_fits["ct_b"])
+    assert float(synthetic_fits["ct_mu_slope"]) == pytest.approx(ratio, rel=1e-12)
 
 
 def test_mu_slope_of_eq2_is_delta_mu_over_b(synthetic_fits):
