@@ -24,6 +24,7 @@ resources:
   simulate_runtime_min: 10
   simulate_mem_mb: 1000
 studies: false        # the studies are far too long for a smoke test
+dry: {n_grains: 80, length_x_d: 6.0, strain_factor: 0.1}   # the dry chain, in seconds
 fit:
   n_boot: 10
   alpha_v: null

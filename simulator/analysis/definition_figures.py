@@ -13,7 +13,8 @@ from simulator import rheology
 from simulator.io import write_text
 
 from . import definitions
-from .figures import _csv, _log_x, _missing, _plotted, _save, _scatter, alpha_v_label, has_fits
+from .figures import (_csv, _log_x, _missing, _plotted, _save, _scatter, alpha_v_label, draw_dry,
+                      has_fits)
 from .paper import PAPER, compare_with_paper, verdict
 
 #: the constants the paper's Table/eqs. (1)-(3) give, in the order the report lists them
@@ -24,9 +25,11 @@ def _paper(name: str) -> float:
     return PAPER[name][0]
 
 
-def fig7_mu_of_phi(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
+def fig7_mu_of_phi(campaign: xr.Dataset, fits: xr.Dataset, path,
+                   dry: xr.Dataset | None = None) -> Path:
     """μ against Φ with the paper's μ(Φ) (no definition of I enters), and μ, Φ against k·Im with
-    the paper's eqs. (2), (3) at the paper's constants."""
+    the paper's eqs. (2), (3) at the paper's constants; with ``dry``, the dry limit of the same
+    DEM (Im = I) in each panel."""
     c = _plotted(campaign, fits)
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
     phi = np.linspace(float(c["phi"].min()) - 0.01, min(float(c["phi"].max()) + 0.01,
@@ -44,6 +47,7 @@ def fig7_mu_of_phi(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
         lines += ax.plot(phi, mu, "k-", label="fit, eqs. (2)+(3)")
         ax.set_title(f"μ − μ_paper(Φ): rms {float(fits['mu_of_phi_rms_paper']):.3g}, "
                      f"mean {float(fits['mu_of_phi_mean_paper']):+.3g}", fontsize=8)
+    lines += draw_dry(ax, dry, "phi", "mu")
     ax.legend(handles=lines, fontsize=7)
     ax.set_xlabel("Φ")
     ax.set_ylabel("μ")
@@ -58,6 +62,7 @@ def fig7_mu_of_phi(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
         for ax, (y, label, curve, rms_k, rms_raw) in zip(axes[1:], laws):
             _scatter(ax, c, "kIm", y, yerr=y + "_std", legend=y == "phi")
             ax.plot(x, curve, "k--", label="paper")
+            draw_dry(ax, dry, "I", y, scale=k)
             ax.set_title(f"rms about the paper's law {float(fits[rms_k]):.3g} at k·Im "
                          f"({float(fits[rms_raw]):.3g} at Im)", fontsize=8)
             _log_x(ax, f"k·Im, k = {k:.3f} ± {float(fits['I_scale_err']):.3f} "

@@ -86,6 +86,16 @@ def _scatter(ax, ds, x, y, yerr=None, xerr=None, legend=False):
                   bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
 
 
+def draw_dry(ax, dry: xr.Dataset | None, x: str, y: str, scale: float = 1.0) -> list:
+    """The dry limit of the same DEM (:mod:`simulator.studies.dry_limit`, Im = I) on ``ax``:
+    ``x`` is ``I`` (times ``scale``) or ``phi``; error bars the sem. Nothing without it."""
+    if dry is None or not dry.sizes.get("dry_case", 0):
+        return []
+    xs = dry[x].values * (scale if x == "I" else 1.0)
+    return [ax.errorbar(xs, dry[y].values, yerr=dry[f"{y}_sem"].values, fmt="x", color="k",
+                        ms=6, lw=0.8, capsize=1.5, label="dry, same DEM (Im = I)")]
+
+
 def _save(fig, path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -134,10 +144,15 @@ def alpha_v_label(fits: xr.Dataset) -> str:
     return f"αv = {value:.2f}, fixed (not fitted)"
 
 
-def fig3_collapse(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
-    """Fig. 3: μ(Im) and Φ(Im) with eq. (2), (3) fitted and the paper's curves, αv fitted."""
+def fig3_collapse(campaign: xr.Dataset, fits: xr.Dataset, path,
+                  dry: xr.Dataset | None = None) -> Path:
+    """Fig. 3: μ(Im) and Φ(Im) with eq. (2), (3) fitted and the paper's curves, αv fitted; with
+    ``dry``, the dry limit of the same DEM at Im = I."""
     c = _plotted(campaign, fits)
-    Im = np.geomspace(max(c["Im"].min().item() / 2, 1e-4), c["Im"].max().item() * 2, 200)
+    lo, hi = c["Im"].min().item(), c["Im"].max().item()
+    if dry is not None and dry.sizes.get("dry_case", 0):
+        lo, hi = min(lo, float(dry["I"].min())), max(hi, float(dry["I"].max()))
+    Im = np.geomspace(max(lo / 2, 1e-4), hi * 2, 200)
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
     curves = (
         ("mu", "μ", rheology.mu_of_Im, ("mu_c", "delta_mu", "b"), "eq. (2)"),
@@ -156,6 +171,7 @@ def fig3_collapse(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
                 lines = ax.plot(Im, law(Im, *fitted), "k-", label=f"fit {eq}")
             ax.set_title(f"rms {float(fits[f'collapse_rms_Im_{y}']):.3g}", fontsize=8)
         lines += ax.plot(Im, law(Im, *(_paper(n) for n in names)), "k--", label="paper")
+        lines += draw_dry(ax, dry, "I", y)
         _log_x(ax, f"Im ({alpha_v_label(fits)})")
         ax.set_ylabel(label)
         if y == "mu":

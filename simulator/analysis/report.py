@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from functools import partial
 
+import xarray as xr
+
 from simulator.analysis import definition_figures, figures
 from simulator.analysis.campaign import open_campaign
 from simulator.analysis.captions import write_captions
@@ -22,16 +24,26 @@ FIGURES = {
 }
 
 
+#: the figures that draw the dry limit of the same DEM beside the immersed cases
+WITH_DRY = ("fig3_collapse", "fig7_mu_of_phi")
+
+
 def write_report(campaign_path, fits_path, outputs: dict, captions: dict | None = None,
-                 templates: dict | None = None) -> None:
+                 templates: dict | None = None, dry_path=None) -> None:
     """Write every file named in ``outputs`` (name -> path): figures and the tables; and
     each caption of ``captions`` (name -> path) filled from its template (name -> path) with
-    this run's values (:mod:`simulator.analysis.captions`)."""
+    this run's values (:mod:`simulator.analysis.captions`). ``dry_path``: the dry sweep's
+    ``table.nc`` (:mod:`simulator.studies.dry_limit`), drawn in :data:`WITH_DRY`."""
     campaign, fits = open_campaign(campaign_path), open_fits(fits_path)
+    dry = None
+    if dry_path:
+        with xr.open_dataset(dry_path, engine="netcdf4") as ds:
+            dry = ds.load()
     if captions:
         write_captions(templates or {}, captions, campaign, fits)
     # every figure draws what the run has and says what it lacks; the table says why
-    writers = {name: partial(fig, campaign, fits) for name, fig in FIGURES.items()}
+    writers = {name: partial(fig, campaign, fits, **({"dry": dry} if name in WITH_DRY else {}))
+               for name, fig in FIGURES.items()}
     reason = fits.attrs.get("fit_error")
     writers["constants"] = (partial(figures.unfitted_constants_table, reason) if reason else
                             partial(figures.constants_table, fits))

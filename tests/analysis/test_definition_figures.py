@@ -71,3 +71,33 @@ def test_a_fits_file_of_an_earlier_version_gets_the_reason_not_a_key_error(
     text = definition_figures.definitions_table(old, tmp_path / "d.csv").read_text()
     assert "rerun the fit rule" in text
     assert definition_figures.fig7_mu_of_phi(synthetic_campaign, old, tmp_path / "f.png").exists()
+
+
+def dry_table():
+    """A dry table as the dry target writes it (simulator.studies.dry_limit), made-up values."""
+    from simulator.studies import dry_limit
+    rows = [{"target_I": t, "I": 1.1 * t, "I_sem": 0.01 * t, "mu": 0.27 + t, "mu_sem": 0.005,
+             "phi": 0.81 - 0.3 * t, "phi_sem": 0.001, "steady": 1.0, "wall_time": 10.0}
+            for t in dry_limit.TARGET_I]
+    return dry_limit.table(rows)
+
+
+def test_the_dry_limit_is_drawn_at_im_equal_i(monkeypatch, synthetic_campaign, synthetic_fits):
+    dry = dry_table()
+    kept = []
+    monkeypatch.setattr(definition_figures, "_save", lambda f, path: kept.append(f) or path)
+    definition_figures.fig7_mu_of_phi(synthetic_campaign, synthetic_fits, "unused.png", dry=dry)
+    axes = kept[0].get_axes()
+    k = float(synthetic_fits["I_scale"])
+    assert expected(dry["phi"].values, dry["mu"].values) <= points(axes[0])
+    assert expected(k * dry["I"].values, dry["mu"].values) <= points(axes[1])
+    assert expected(k * dry["I"].values, dry["phi"].values) <= points(axes[2])
+    plt.close("all")
+    from simulator.analysis import figures
+    kept.clear()
+    monkeypatch.setattr(figures, "_save", lambda f, path: kept.append(f) or path)
+    figures.fig3_collapse(synthetic_campaign, synthetic_fits, "unused.png", dry=dry)
+    axes = kept[0].get_axes()
+    assert expected(dry["I"].values, dry["mu"].values) <= points(axes[0])
+    assert expected(dry["I"].values, dry["phi"].values) <= points(axes[1])
+    plt.close("all")

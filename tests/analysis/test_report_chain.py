@@ -92,5 +92,13 @@ def test_report_writes_every_declared_file(synthetic_campaign, synthetic_fits, t
     report.write_report(cpath, fpath, outputs)
     for path in outputs.values():
         assert path.stat().st_size > 0
+    # with the dry table the figures that draw it differ, the others are unchanged
+    from test_definition_figures import dry_table
+    dpath = tmp_path / "dry.nc"
+    dry_table().to_netcdf(dpath)
+    before = {n: outputs[n].read_bytes() for n in report.FIGURES}
+    report.write_report(cpath, fpath, outputs, dry_path=dpath)
+    changed = {n for n in report.FIGURES if outputs[n].read_bytes() != before[n]}
+    assert changed == set(report.WITH_DRY)
     with pytest.raises(ValueError, match="no report writer"):
         report.write_report(cpath, fpath, {"fig9": tmp_path / "x.png"})

@@ -1,22 +1,15 @@
-"""Slow study: dry plane shear of 400 grains at mu_s = 0.4 over I ~ 1e-3 .. 1e-1.
+"""Slow study: dry plane shear of 400 grains at mu_s = 0.4 over I ~ 1e-3 .. 1e-1, the cells of
+the workflow's dry target (``simulator.studies.dry_limit``: the campaign's contact law).
 
 Run with ``DRY_SHEAR_STUDY_OUT=DIR NUMBA_NUM_THREADS=1 pytest -m slow
-tests/scenes/test_dry_shear_study.py -s`` (about 2 min on one core); it prints the table of mu,
+tests/scenes/test_dry_shear_study.py -s`` (about 3 min on one core); it prints the table of mu,
 Phi, I with their standard errors and the eq. (B5) check, and writes it to
 ``$DRY_SHEAR_STUDY_OUT`` (default: a temporary folder) as study.json.
 
-Status (2026-12-13, defaults kn = 1e3 sigma_s, e = 0.5, zeta_t = 1, kt = kn/2, dt = t_c/50):
-with the tangential spring the quasi-static limit PASSES (I = 1.3e-3: mu = 0.276 +- 0.006 against
-mu_c = 0.280, Phi = 0.810 +- 0.001 against 0.812; without it, law A10 alone, mu was 0.207 and Phi
-0.832; rerun with the current code, kt = 0: 0.214 and 0.829; kt = kn: 0.277 +- 0.006 and 0.814),
-so do the trends, the steadiness and the momentum balance. (B5) PASSES over the whole range:
-+4.7 % at I = 1.3e-3 ... 9.0e-3, +6.1 % at 2.6e-2, +7.5 % at 8.5e-2, with f0 the mean normal force
-as the paper defines it (diagnostics.fabric). With the fitted intercept of <f_n>(theta) as f0, as
-before, it was +6.8 ... +11.1 %: the intercept is f0 / (1 + a_c a_n / 2). What remains is first
-order: (B5) drops the cross term of the exact Fourier stress, q/p = (a_c + a_n + a_t) / 2 /
-(1 + a_c a_n / 2), and the correlation of branch length with force in the polydisperse packing.
-theta_c, theta_n and theta_t all lie within 0.09 rad of 3 pi / 4, the major principal direction
-of plane shear, as the paper states.
+Checks: every case steady over the range of I, mu rising and Phi falling with I, the
+quasi-static limit at the paper's mu_c and Phi_c (eqs. 2, 3), eq. (B5) within 10 %, and the
+momentum balance between the bulk and the wall. The measured tables, and what moved them:
+``docs/records/dry-limit.md``.
 """
 import json
 import os
@@ -28,24 +21,17 @@ import pytest
 
 from simulator.scenes import dry_shear
 from simulator.scenes.interface import silent
+from simulator.studies import dry_limit
 
 MU_C, PHI_C = 0.280, 0.812  # paper's dry-limit constants (eqs. 2, 3)
-TARGET_I = (1e-3, 3e-3, 1e-2, 3e-2, 1e-1)
-# Shear strain per case. The start-up (wall set to U on a packing at rest) is momentum diffusion
-# across the gap H with nu = mu sigma_n / (rho_s gamma_dot), which lasts ~ (H/d)^2 I^2 / mu strain
-# units: ~0.1 at I <= 1e-2, ~1 at 3e-2, ~13 at 1e-1 (H ~ 20 d). Measured at 1e-1 with strain 3:
-# I still rising (0.02 -> 0.07) and the wall shear stress 50 % above the bulk one; with 30 the
-# steady window starts at strain ~6 and the two agree within 2 %.
-STRAIN = {1e-3: 3.0, 3e-3: 3.0, 1e-2: 3.0, 3e-2: 10.0, 1e-1: 30.0}
 
 
 @pytest.fixture(scope="module")
 def study():
     out = Path(os.environ.get("DRY_SHEAR_STUDY_OUT") or tempfile.mkdtemp(prefix="dry_study_"))
     rows = []
-    for target in TARGET_I:
-        cfg = dry_shear.Config(n_grains=400, inertial_number=target, strain=STRAIN[target],
-                               case=f"I{target:g}")
+    for target in dry_limit.TARGET_I:  # the workflow's dry sweep, at the campaign's defaults
+        cfg = dry_limit.config(target)
         rec = dry_shear.run(cfg, out / cfg.case, progress=silent)
         rows.append({"target_I": target, **rec["summary"], "wall_time": rec["wall_time"]})
     (out / "study.json").write_text(json.dumps(rows, indent=2, default=float))

@@ -39,9 +39,12 @@ def test_chain_produces_campaign_fits_and_report(smoke):
     assert {"eta_f", "gamma_dot_imposed", "sigma_s", "density_ratio", "group"} <= set(campaign.coords)
     assert campaign["mu"].attrs["units"] == "1" and campaign["sigma_n"].attrs["units"] == "Pa"
     assert (res / "fits.nc").exists()
-    for name in ("fig2_control_parameters.png", "fig3_collapse.png", "constants.csv", "cost.csv",
-                 "failures.csv"):
+    for name in ("fig2_control_parameters.png", "fig3_collapse.png", "fig7_mu_of_phi.png",
+                 "constants.csv", "definitions.csv", "cost.csv", "failures.csv"):
         assert (res / "report" / name).stat().st_size > 0
+    # the dry limit of the same DEM, one row per target I, drawn in the report
+    dry = xr.open_dataset(res / "dry" / "table.nc")
+    assert dry.sizes["dry_case"] == 5 and dry["mu"].attrs["units"] == "1"
     statuses = [json.loads(p.read_text()) for p in (res / "cases").glob("*/status.json")]
     assert len(statuses) == 6 and all(s["status"] == "ok" for s in statuses)
     # every case's picture, and the gallery of the config's cases
@@ -80,8 +83,8 @@ def test_html_report_renders_the_registered_figures(smoke):
     assert "Gallery" in text
 
 
-def test_the_smoke_report_has_five_distinct_figures_and_captions_from_its_own_files(smoke):
-    """The smoke campaign cannot be fitted (too few steady cases): its five figures still
+def test_the_smoke_report_has_six_distinct_figures_and_captions_from_its_own_files(smoke):
+    """The smoke campaign cannot be fitted (too few steady cases): its six figures still
     differ (each draws its own quantities), and each caption says what this run gives, filled
     from its own files: the case count and the fits' reason, never an earlier run's numbers."""
     import hashlib
@@ -92,8 +95,8 @@ def test_the_smoke_report_has_five_distinct_figures_and_captions_from_its_own_fi
 
     res = smoke[0] / "results"
     figures = sorted((res / "report").glob("fig*.png"))
-    assert len(figures) == 5
-    assert len({hashlib.sha256(p.read_bytes()).hexdigest() for p in figures}) == 5
+    assert len(figures) == 6
+    assert len({hashlib.sha256(p.read_bytes()).hexdigest() for p in figures}) == 6
     values = caption_values(open_campaign(res / "campaign.nc"), open_fits(res / "fits.nc"))
     for caption in sorted((res / "report" / "captions").glob("*.rst")):
         template = (ROOT / "workflow" / "report" / caption.name).read_text()

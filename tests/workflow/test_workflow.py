@@ -58,6 +58,7 @@ def test_dry_run_plans_one_simulate_job_per_case():
     import pandas as pd
     n_cases = len(pd.read_csv(ROOT / "config/cases.tsv", sep="\t", comment="#"))
     assert counts["simulate"] == n_cases and counts["aggregate"] == 1 and counts["report"] == 1
+    assert counts["dry_case"] == 5 and counts["dry"] == 1  # the report draws the dry limit
     # the studies are not part of the default target (studies: false), but join it on request
     assert "convergence_report" not in counts and "stability_table" not in counts
     studies = snakemake("-n", "--forceall", "--cores", "2", "--quiet", "rules", "--config",

@@ -13,6 +13,7 @@ rule report:
     input:
         campaign=rules.aggregate.output[0],
         fits=rules.fit.output[0],
+        dry=rules.dry.output.nc,
         # the caption templates: an edited one refills its caption
         **{f"template_{name}": f"{workflow.basedir}/workflow/report/{name}.rst"
            for name in [*FIGURES, *TABLES]},

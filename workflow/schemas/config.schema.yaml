@@ -250,6 +250,29 @@ properties:
     description: also run the convergence and stability studies (`snakemake convergence`,
       `snakemake stability`) as part of the default target, so that their figures and tables
       are in the report
+  dry:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: the dry limit of the same DEM (simulator/studies/dry_limit.py), which the
+      report draws beside the immersed cases; `snakemake dry` alone
+    properties:
+      n_grains:
+        type: integer
+        minimum: 20
+        default: 400
+        description: free grains of each dry cell
+      length_x_d:
+        type: number
+        exclusiveMinimum: 0
+        default: 20.0
+        description: periodic cell length in mean diameters
+      strain_factor:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+        description: each case's shear strain (dry_limit.STRAIN) times this factor; below 1 only
+          to test the chain (the start-up then outlasts the high-I cases)
   fit:
     type: object
     default: {}

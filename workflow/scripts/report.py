@@ -6,4 +6,4 @@ templates = {k.removeprefix("template_"): v for k, v in snakemake.input.items()
              if k.startswith("template_")}
 write_report(snakemake.input.campaign, snakemake.input.fits,
              {k: v for k, v in outputs.items() if not k.startswith("caption_")},
-             captions=captions, templates=templates)
+             captions=captions, templates=templates, dry_path=snakemake.input.get("dry"))
