@@ -26,6 +26,8 @@ import pytest
 import xarray as xr
 import yaml
 
+from simulator.studies import dry_limit
+
 ROOT = Path(__file__).resolve().parents[2]
 TOOL = ROOT.parent / "shared" / "tools" / "local-slurm"
 PROFILE = ROOT / "workflow" / "profiles" / "slurm" / "profile.yaml"
@@ -212,7 +214,7 @@ def _replicate_runs(results: Path) -> list[str]:
 
 
 @pytest.mark.slurm
-def test_simulate_jobs_went_through_slurm_and_nothing_else_did(runs):
+def test_the_compute_jobs_went_through_slurm_and_nothing_else_did(runs):
     root, _, remote = runs
     submitted = dict(re.findall(r"submitted with SLURM jobid (\d+) \(log: (\S+)\)", remote))
     results = root / "slurm" / "results"
@@ -220,24 +222,27 @@ def test_simulate_jobs_went_through_slurm_and_nothing_else_did(runs):
     smoke = yaml.safe_load((ROOT / "config/smoke.yaml").read_text())["replicates"]
     assert len(cases) == 7 and REFUSED_CASE in cases
     assert len(replicates) == len(smoke["cases"]) * len(smoke["seeds"]) > 0
-    assert len(submitted) == len(cases) + len(replicates), remote[-4000:]
+    dry = sorted(dry_limit.case_name(t) for t in dry_limit.TARGET_I)  # the dry limit's cells
+    assert len(submitted) == len(cases) + len(replicates) + len(dry), remote[-4000:]
     # squeue keeps finished jobs for MinJobAge (300 s on the local cluster)
     queue = subprocess.run(["squeue", "--states=all", "--noheader", "--format=%i|%T|%k"],
                            capture_output=True, text=True, check=True).stdout
     jobs = {i: (state, comment) for i, state, comment in
             (line.split("|") for line in queue.split())}
-    ran = {"simulate": [], "replicate_simulate": []}
+    ran = {"simulate": [], "replicate_simulate": [], "dry_case": []}
     for job_id, log in submitted.items():
         state, comment = jobs[job_id]
         assert state == "COMPLETED", (job_id, state, comment)
-        rule, wildcards = re.fullmatch(r"rule_(\w*?simulate)_wildcards_(.+)", comment).groups()
+        rule, wildcards = re.fullmatch(r"rule_(\w*?simulate|dry_case)_wildcards_(.+)",
+                                       comment).groups()
         ran[rule].append(wildcards)
         text = Path(log).read_text()  # the job's own snakemake ran inside SLURM
         assert "--executor slurm-jobstep" in text and f"rule {rule}:" in text, text[-2000:]
     assert sorted(ran["simulate"]) == cases
     assert sorted(ran["replicate_simulate"]) == replicates
+    assert sorted(ran["dry_case"]) == dry
     for rule in ("case_file", "replicate_case_file", "aggregate", "scatter", "fit", "report",
-                 "case_picture", "gallery_picture"):  # localrule: True
+                 "case_picture", "gallery_picture", "dry"):  # localrule: True
         assert f"localrule {rule}:" in remote, rule
 
 
