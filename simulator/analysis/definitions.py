@@ -30,10 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import brentq, minimize, minimize_scalar
+from scipy.optimize import minimize
 
 from simulator import rheology
 
+from . import lsq
 from .fitting import Cases
 from .lsq import FitError
 from .paper import PAPER
@@ -99,8 +100,7 @@ class ScaleFit:
         return 0.5 * (self.upper - self.lower)
 
 
-def _fit_k(cases: Cases, alpha_v_of_k, what: str, n_grid: int = 41,
-           interval: bool = True) -> ScaleFit:
+def _fit_k(cases: Cases, alpha_v_of_k, what: str, interval: bool = True) -> ScaleFit:
     """The k minimising the joint χ² of μ and Φ about the paper's laws, αv' = alpha_v_of_k(k);
     its 1σ interval only with ``interval`` (else NaN: a placement is judged by its χ² alone)."""
     if cases.n < 3:
@@ -110,27 +110,11 @@ def _fit_k(cases: Cases, alpha_v_of_k, what: str, n_grid: int = 41,
         k = float(np.exp(u))
         return paper_chi2(cases, k, alpha_v_of_k(k))
 
-    lo, hi = np.log(K_RANGE)
-    grid = np.linspace(lo, hi, n_grid)
-    chi = np.array([f(u) for u in grid])
-    i = int(np.argmin(chi))
-    if i in (0, n_grid - 1):
-        raise FitError(f"{what}: best k at the end {np.exp(grid[i]):.3g} of the range {K_RANGE}; "
-                       "the paper's laws do not describe these cases at any scale on Im")
-    res = minimize_scalar(f, bounds=(grid[i - 1], grid[i + 1]), method="bounded",
-                          options={"xatol": 1e-5})
-    u0, chi0 = float(res.x), float(res.fun)
     dof = 2 * cases.n - 1
-    target = chi0 + max(1.0, chi0 / dof)
-
-    def crossing(end):
-        if f(end) < target:
-            raise FitError(f"{what}: the chi2 does not rise by its 1-sigma step within {K_RANGE}")
-        return float(np.exp(brentq(lambda u: f(u) - target, *sorted((u0, end)), xtol=1e-6)))
-
-    k0 = float(np.exp(u0))
-    ends = (crossing(lo), crossing(hi)) if interval else (np.nan, np.nan)
-    return ScaleFit(k0, *ends, float(alpha_v_of_k(k0)), chi0, dof)
+    k, lower, upper, chi2 = lsq.log_profile_fit(
+        f, tuple(np.log(K_RANGE)), dof, what, n_grid=41, xtol=1e-6, interval=interval,
+        hint=": the paper's laws do not describe these cases at one scale on Im")
+    return ScaleFit(k, lower, upper, float(alpha_v_of_k(k)), chi2, dof)
 
 
 def fit_I_scale(cases: Cases, alpha_v: float) -> ScaleFit:

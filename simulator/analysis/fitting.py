@@ -7,7 +7,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import brentq, minimize_scalar
+from scipy.optimize import minimize_scalar
 
 from simulator import rheology
 
@@ -165,37 +165,12 @@ def determine_alpha_v(cases: Cases, bracket=None, n_grid=25) -> AlphaV:
     """
     if cases.n < 7:  # 5 law parameters + αv, and ν ≥ 1 for each fit
         raise FitError(f"alpha_v: {cases.n} cases; need at least 7 to determine it")
-
-    def f(u):
-        return joint_chi2(cases, float(np.exp(u)))
-
-    lo, hi = np.log(ALPHA_V_RANGE)
-    if bracket is None:
-        grid = np.linspace(lo, hi, n_grid)
-        chi = np.array([f(u) for u in grid])
-        k = int(np.argmin(chi))
-        if k in (0, n_grid - 1):
-            raise FitError(
-                f"alpha_v: best collapse at the end {np.exp(grid[k]):.3g} of the range "
-                f"{ALPHA_V_RANGE}; the data do not constrain alpha_v (need cases with St ~ alpha_v)"
-            )
-        a, b = grid[k - 1], grid[k + 1]
-    else:
-        a, b = np.log(bracket)
-    res = minimize_scalar(f, bounds=(a, b), method="bounded", options={"xatol": 1e-4})
-    u0, chi0 = float(res.x), float(res.fun)
     dof = 2 * cases.n - 6
-    target = chi0 + max(1.0, chi0 / dof)
-
-    def crossing(end):
-        if f(end) < target:
-            raise FitError(
-                f"alpha_v: the collapse objective does not rise by Δχ² within {ALPHA_V_RANGE}; "
-                "alpha_v is not bounded by the data on that side"
-            )
-        return float(np.exp(brentq(lambda u: f(u) - target, *sorted((u0, end)), xtol=1e-4)))
-
-    return AlphaV(float(np.exp(u0)), crossing(lo), crossing(hi), chi0, dof)
+    value, lower, upper, chi0 = lsq.log_profile_fit(
+        lambda u: joint_chi2(cases, float(np.exp(u))), tuple(np.log(ALPHA_V_RANGE)), dof,
+        "alpha_v", n_grid=n_grid, bracket=bracket, hint=" (need cases with St ~ alpha_v, i.e. "
+        "both inertia- and viscosity-dominated flows)")
+    return AlphaV(value, lower, upper, chi0, dof)
 
 
 @dataclass(frozen=True)

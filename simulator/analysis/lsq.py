@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import minimize_scalar
+from scipy.optimize import brentq, minimize_scalar
 
 from simulator import rheology
 
@@ -172,6 +172,44 @@ def eq7_linear_form(a: float, phi_c: float) -> Form:
         lambda x, p: (a * x / (phi_c - x)) ** 2 * p[0] + (a * x / (phi_c - x)) * p[1],
         lambda x: (0.0, 1.0, 1.0),
     )
+
+
+def log_profile_fit(f: Callable, log_range: tuple[float, float], dof: int, what: str,
+                    n_grid: int = 25, bracket: tuple[float, float] | None = None,
+                    xtol: float = 1e-4, interval: bool = True, hint: str = ""
+                    ) -> tuple[float, float, float, float]:
+    """The minimum of a χ² profile ``f(u)`` over u = log θ in ``log_range`` and its
+    Birge-scaled 1σ interval, where f rises by Δχ² = max(1, χ²_min/dof): (θ, lower, upper, χ²).
+
+    A log grid finds the global minimum, bounded Brent refines it (``bracket``, in θ, skips the
+    grid); raises :class:`FitError` (its message starting with ``what``, ending with ``hint``)
+    where the minimum lies at an end of the range or f does not rise by Δχ² within it: the data
+    do not bound θ. Without ``interval`` the ends are NaN (only the minimum is wanted)."""
+    lo, hi = log_range
+    if bracket is None:
+        grid = np.linspace(lo, hi, n_grid)
+        chi = np.array([f(u) for u in grid])
+        k = int(np.argmin(chi))
+        if k in (0, n_grid - 1):
+            raise FitError(f"{what}: best value at the end {np.exp(grid[k]):.3g} of the range "
+                           f"{tuple(float(np.exp(v)) for v in log_range)}; the data do not "
+                           f"bound it{hint}")
+        a, b = grid[k - 1], grid[k + 1]
+    else:
+        a, b = np.log(bracket)
+    res = minimize_scalar(f, bounds=(a, b), method="bounded", options={"xatol": xtol})
+    u0, chi0 = float(res.x), float(res.fun)
+    target = chi0 + max(1.0, chi0 / dof)
+
+    def crossing(end):
+        if f(end) < target:
+            raise FitError(f"{what}: the chi2 does not rise by its 1-sigma step within the range "
+                           f"{tuple(float(np.exp(v)) for v in log_range)}; the data do not "
+                           f"bound it on that side{hint}")
+        return float(np.exp(brentq(lambda u: f(u) - target, *sorted((u0, end)), xtol=xtol)))
+
+    ends = (crossing(lo), crossing(hi)) if interval else (np.nan, np.nan)
+    return float(np.exp(u0)), *ends, chi0
 
 
 def _linear_solve(form, x, y, w, theta):
