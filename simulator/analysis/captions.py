@@ -67,7 +67,8 @@ def _fit_values(fits: xr.Dataset) -> dict[str, str]:
                 f"({_num(fits['cn_a'])}, {_num(fits['cn_phi_c'], 4)}) is not 1/Im at eq. (3)'s "
                 f"({_num(fits['a'])}, {_num(fits['phi_c'], 4)})")
     else:
-        eq7 = "eq. (7) is not fitted: " + fits["ct_b"].attrs.get("failure_reason", "no finite value")
+        eq7 = "eq. (7) is not fitted: " + fits["ct_b"].attrs.get("failure_reason",
+                                                                 "no finite value")
 
     def collapse(q, eq):
         rms = {x: _num(fits[f"collapse_rms_{x}_{q}"]) for x in ("Im", "I", "Iv")}

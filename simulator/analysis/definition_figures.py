@@ -107,9 +107,10 @@ def definitions_table(fits: xr.Dataset, path) -> Path:
                      "err": float(fits["I_scale_err"]) if name == "I_scale" else "",
                      "verdict": fits[name].attrs["long_name"]})
     chi2 = fits["I_scale_placement_chi2"]
+    favoured = definitions.favoured_placement(fits)
     for p in chi2["placement"].values:
+        k_p = float(fits["I_scale_placement_k"].sel(placement=p))
         rows.append({"name": f"placement_{p}", "fitted": float(chi2.sel(placement=p)),
-                     "verdict": f"chi2 with k on {p} (k = "
-                                f"{float(fits['I_scale_placement_k'].sel(placement=p)):.3g})"
-                                + (", favoured" if p == definitions.favoured_placement(fits) else "")})
+                     "verdict": f"chi2 with k on {p} (k = {k_p:.3g})"
+                                + (", favoured" if p == favoured else "")})
     return write_text(_csv(rows, cols), path)

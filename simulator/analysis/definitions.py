@@ -22,7 +22,8 @@ one the data favour. The free fit (k and αv' both) says how far the best placem
 best the paper's laws can do at all.
 
 The constants "with k" (:func:`scaled`) are the campaign's fitted constants in the paper's
-definition: b·k, a/k, (δμ/b)/k (of eqs. 2 and 7), αv·k^m for the favoured placement; μc, δμ and Φc unchanged.
+definition: b·k, a/k, (δμ/b)/k (of eqs. 2 and 7), αv·k^m for the favoured placement; μc, δμ
+and Φc unchanged.
 """
 from __future__ import annotations
 
@@ -146,7 +147,8 @@ def definition_variables(cases: Cases, alpha_v: float,
     diff = cases.mu - mu_of_phi_paper(cases.phi)
     out = {
         "mu_of_phi_paper": (("case",), mu_of_phi_paper(cases.phi), {
-            **one, "long_name": "the paper's mu at the case's Phi, eqs. (2), (3) with Im eliminated"}),
+            **one,
+            "long_name": "the paper's mu at the case's Phi, eqs. (2), (3) with Im eliminated"}),
         "mu_of_phi_rms_paper": ((), float(np.sqrt(np.mean(diff**2))), {
             **one, "long_name": "rms of mu - mu_paper(Phi) over the fitted cases: independent of "
             "the definition of I"}),
@@ -162,7 +164,8 @@ def definition_variables(cases: Cases, alpha_v: float,
     names = ("I_scale", "I_scale_err", "I_scale_rms_mu", "I_scale_rms_phi", "I_scale_free",
              "I_scale_free_alpha_v", "I_scale_free_chi2")
     long_names = {
-        "I_scale": "k such that the paper's eqs. (2), (3) hold for Im_paper = k Im (alpha_v fitted)",
+        "I_scale": "k such that the paper's eqs. (2), (3) hold for Im_paper = k Im "
+                   "(alpha_v fitted)",
         "I_scale_err": "1-sigma error of I_scale: Birge-scaled chi2 profile (+) its shift across "
                        "the alpha_v 1-sigma interval",
         "I_scale_rms_mu": "rms of mu about the paper's eq. (2) at I_scale Im",
@@ -195,7 +198,8 @@ def definition_variables(cases: Cases, alpha_v: float,
     for p in PLACEMENTS:
         try:
             f = fit_placement(cases, p)
-            placed["k"].append(f.k), placed["chi2"].append(f.chi2), placed["alpha_v"].append(f.alpha_v)
+            for key, v in (("k", f.k), ("chi2", f.chi2), ("alpha_v", f.alpha_v)):
+                placed[key].append(v)
         except FitError as err:
             reasons.append(str(err))
             for v in placed.values():
@@ -212,8 +216,9 @@ def definition_variables(cases: Cases, alpha_v: float,
     out["I_scale_placement_alpha_v"] = (("placement",), np.asarray(placed["alpha_v"]), {
         **one, **extra, "long_name": "alpha_v' = alpha_v_paper k^-m that placement implies for "
         "this campaign's Im"})
-    out["I_scale_placement_exponent"] = (("placement",), np.asarray(list(PLACEMENTS.values()), float),
-                                         {**one, "long_name": "m of alpha_v' = alpha_v_paper k^-m"})
+    out["I_scale_placement_exponent"] = (
+        ("placement",), np.asarray(list(PLACEMENTS.values()), float),
+        {**one, "long_name": "m of alpha_v' = alpha_v_paper k^-m"})
     return out, failures
 
 
@@ -247,5 +252,6 @@ def scaled(fits: xr.Dataset) -> xr.Dataset:
                     data=float(np.hypot(e * factor, abs(power) * value * factor * sk / k)))
         for suffix in ("_boot_lower", "_boot_upper"):
             if name + suffix in fits:
-                out[name + suffix] = out[name + suffix].copy(data=float(fits[name + suffix]) * factor)
+                out[name + suffix] = out[name + suffix].copy(
+                    data=float(fits[name + suffix]) * factor)
     return out

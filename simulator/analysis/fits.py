@@ -42,8 +42,8 @@ from simulator.io import stamp, write_netcdf
 from . import layout, lsq
 from .definitions import PLACEMENTS, definition_variables
 from .fitting import (BOOT_PERCENTILES, AlphaV, CoreFits, _constants, bootstrap,
-                      collapse_residuals, determine_alpha_v, fit_at, mu_slope, select_cases, slope_of,
-                      viscosities)
+                      collapse_residuals, determine_alpha_v, fit_at, mu_slope, select_cases,
+                      slope_of, viscosities)
 from .lsq import FitError
 from .paper import LONG_NAMES, PAPER
 from .scatter import Floor

@@ -305,7 +305,8 @@ def _constants(core: CoreFits) -> dict[str, float]:
     ct = core.ct
     if not isinstance(ct, FitError) and ct.form == "eq7_linear":  # as eq. (2) above
         ct = {"mu_c": ct.as_dict()["mu_c"], "delta_mu": np.nan, "b": np.nan}
-    for prefix, res, keep in (("cn_", core.cn, ("a", "phi_c")), ("cn_", core.cn_exponent, ("exponent",)),
+    for prefix, res, keep in (("cn_", core.cn, ("a", "phi_c")),
+                              ("cn_", core.cn_exponent, ("exponent",)),
                               ("ct_", ct, ("mu_c", "delta_mu", "b")),
                               ("ct_", core.ct_exponent, ("exponent",))):
         for k in keep:

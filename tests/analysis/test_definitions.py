@@ -3,10 +3,10 @@ k on Im, on synthetic campaigns made from the paper's laws with a known k and a 
 
 A campaign whose Im_paper = k·Im is made by writing the paper's laws with b/k and a·k (then
 μc + δμ/(1 + (b/k)/Im) is eq. (2) at k·Im, and Φc/(1 + a k Im) eq. (3) at k·Im) at αv' =
-αv_paper kv²/k², kv² the factor the placement puts on Iv (``KV2``). Tolerances: the synthetic noise (σμ = 0.004,
-σΦ = 0.0008 on 62 cases) is what the fits report as their errors; we ask |fit − truth| below 4
-reported σ (probability ~1e-4 for a correct fit) and below an absolute bound, so that an
-inflated error cannot hide a biased fit.
+αv_paper kv²/k², kv² the factor the placement puts on Iv (``KV2``). Tolerances: the synthetic
+noise (σμ = 0.004, σΦ = 0.0008 on 62 cases) is what the fits report as their errors; we ask
+|fit − truth| below 4 reported σ (probability ~1e-4 for a correct fit) and below an absolute
+bound, so that an inflated error cannot hide a biased fit.
 """
 
 import numpy as np
