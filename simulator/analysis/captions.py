@@ -107,7 +107,10 @@ def _definition_values(fits: xr.Dataset) -> dict[str, str]:
     words = {n: (_short(verdict(raw[n], av["status"], av["fitted"])),
                  _short(verdict(scaled[n], av["status"], av_k["fitted"]))) for n in names}
     missing = ("misses the tolerance", "outside the tolerance")
-    by_scale = [n for n, (r, k) in words.items() if r in missing and k not in missing]
+    by_scale = [n for n, (r, k) in words.items()
+                if r in missing and k in ("agrees", "within the tolerance")]
+    open_with_k = [n for n, (r, k) in words.items()
+                   if r in missing and k.startswith("not determined")]
     by_model = [n for n, (r, k) in words.items() if k in missing]
     favoured = definitions.favoured_placement(fits)
     return {
@@ -122,11 +125,14 @@ def _definition_values(fits: xr.Dataset) -> dict[str, str]:
                       f"{_num(fits['I_scale_free'])} and alpha_v = "
                       f"{_num(fits['I_scale_free_alpha_v'])}"),
         "verdicts_with_k": "; ".join(f"{n}: {r} raw, {k} with k" for n, (r, k) in words.items()),
-        "model_or_definitions": (
-            ("the constants that miss raw and not with k, " + ", ".join(by_scale) + ", miss by "
-             "a scale on Im" if by_scale else "no constant misses raw and not with k")
-            + "; " + ("those that miss with k too, " + ", ".join(by_model) + ", differ by more "
-                      "than a scale on Im" if by_model else "none misses with k")),
+        "model_or_definitions": "; ".join([
+            ("the constants that miss raw and agree with k, " + ", ".join(by_scale)
+             + ", miss by a scale on Im" if by_scale else
+             "no constant misses raw and agrees with k"),
+            *(["those that miss raw and are not determined with k, " + ", ".join(open_with_k)
+               + ", are not shown to miss by more than that scale"] if open_with_k else []),
+            ("those that miss with k too, " + ", ".join(by_model) + ", differ by more than a "
+             "scale on Im" if by_model else "none misses with k")]),
     }
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from simulator.analysis import captions
+from simulator.analysis import captions, paper
 
 REPORT = Path(__file__).resolve().parents[2] / "workflow/report"
 #: every caption file of the workflow (the report rule's, the studies', the global description)
@@ -89,3 +89,24 @@ def test_every_test_a_caption_names_exists(path):
         assert current is not None and current.is_file(), f"{path.name}: {ref}"
         if name:
             assert f"def {name}(" in current.read_text(), f"{path.name}: {ref}"
+
+
+def test_the_caption_tells_a_miss_that_k_explains_from_one_it_leaves_undetermined(
+        synthetic_fits):
+    """b and a miss raw; with k, a agrees and b's error is wider than its tolerance: only a is
+    said to miss by a scale on Im (the default campaign of 0.10: b's bootstrap error 0.35)."""
+    from simulator.analysis import definitions
+    f = synthetic_fits.copy(deep=True)
+    k = 0.5
+    f["I_scale"], f["I_scale_err"] = ((), k, f["I_scale"].attrs), ((), 0.01, f["I_scale_err"].attrs)
+    f["a"] = ((), 0.75 * k, f["a"].attrs)  # raw 0.375 misses; a/k = 0.75 with k: the paper's a
+    f["b"] = ((), 0.246 / k, f["b"].attrs)  # b k = 0.246 with k, but its error ...
+    for suffix in ("_err", "_err_cov", "_err_boot"):
+        f["b" + suffix] = ((), 0.3, f["b" + suffix].attrs)  # ... 0.15 with k > half-width 0.074
+    f["b_boot_lower"], f["b_boot_upper"] = ((), 0.45, {}), ((), 0.6, {})  # wholly above: misses
+    values = captions.caption_values(xr.Dataset(), f)
+    text = values["model_or_definitions"]
+    assert "miss raw and agree with k, a, miss by a scale on Im" in text
+    assert "not determined with k, b," in text and "none misses with k" in text
+    scaled = {r["name"]: r for r in paper.compare_with_paper(definitions.scaled(f))}
+    assert not scaled["b"]["determined"]
