@@ -54,7 +54,10 @@ def fig7_mu_of_phi(campaign: xr.Dataset, fits: xr.Dataset, path,
     k = float(fits["I_scale"]) if compared else np.nan
     if np.isfinite(k):
         c["kIm"] = ("case", k * c["Im"].values)
-        x = np.geomspace(max(float(c["kIm"].min()) / 2, 1e-4), float(c["kIm"].max()) * 2, 200)
+        lo, hi = float(c["kIm"].min()), float(c["kIm"].max())
+        if dry is not None and dry.sizes.get("dry_case", 0):
+            lo, hi = min(lo, k * float(dry["I"].min())), max(hi, k * float(dry["I"].max()))
+        x = np.geomspace(max(lo / 2, 1e-4), hi * 2, 200)
         laws = (("mu", "μ", rheology.mu_of_Im(x, _paper("mu_c"), _paper("delta_mu"), _paper("b")),
                  "I_scale_rms_mu", "paper_rms_mu"),
                 ("phi", "Φ", rheology.phi_of_Im(x, _paper("phi_c"), _paper("a")),
