@@ -83,9 +83,10 @@ def fig7_mu_of_phi(campaign: xr.Dataset, fits: xr.Dataset, path,
     return _save(fig, path)
 
 
-def definitions_table(fits: xr.Dataset, path) -> Path:
+def definitions_table(fits: xr.Dataset, path, dry: xr.Dataset | None = None) -> Path:
     """CSV: each constant of eqs. (1)-(3) raw and in the paper's definition of Im (with k), each
-    with its verdict against the paper's tolerance; then the rms and k rows."""
+    with its verdict against the paper's tolerance; then the rms and k rows, and with ``dry``
+    the dry limit's distance from the paper's μ(Φ) (no fluid and no definition of I in it)."""
     cols = ["name", "fitted", "err", "verdict", "with_k", "with_k_err", "verdict_with_k", "paper",
             "tolerance"]
     if not has_fits(fits) or "I_scale" not in fits or not np.isfinite(float(fits["I_scale"])):
@@ -109,6 +110,12 @@ def definitions_table(fits: xr.Dataset, path) -> Path:
         rows.append({"name": name, "fitted": float(fits[name]),
                      "err": float(fits["I_scale_err"]) if name == "I_scale" else "",
                      "verdict": fits[name].attrs["long_name"]})
+    if dry is not None and dry.sizes.get("dry_case", 0):
+        diff = dry["mu"].values - definitions.mu_of_phi_paper(dry["phi"].values)
+        rows += [{"name": "dry_mu_of_phi_rms_paper", "fitted": float(np.sqrt(np.mean(diff**2))),
+                  "verdict": "rms of mu - mu_paper(Phi) over the dry limit's cells"},
+                 {"name": "dry_mu_of_phi_mean_paper", "fitted": float(np.mean(diff)),
+                  "verdict": "mean of mu - mu_paper(Phi) over the dry limit's cells"}]
     chi2 = fits["I_scale_placement_chi2"]
     favoured = definitions.favoured_placement(fits)
     for p in chi2["placement"].values:

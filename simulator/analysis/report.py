@@ -48,7 +48,7 @@ def write_report(campaign_path, fits_path, outputs: dict, captions: dict | None 
     writers["constants"] = (partial(figures.unfitted_constants_table, reason) if reason else
                             partial(figures.constants_table, fits))
     writers |= {"cost": partial(figures.cost_table, campaign, fits=fits),
-                "definitions": partial(definition_figures.definitions_table, fits),
+                "definitions": partial(definition_figures.definitions_table, fits, dry=dry),
                 "failures": partial(figures.failures_csv, campaign)}
     unknown = sorted(set(outputs) - set(writers))
     if unknown:

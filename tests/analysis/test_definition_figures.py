@@ -101,3 +101,14 @@ def test_the_dry_limit_is_drawn_at_im_equal_i(monkeypatch, synthetic_campaign, s
     assert expected(dry["I"].values, dry["mu"].values) <= points(axes[0])
     assert expected(dry["I"].values, dry["phi"].values) <= points(axes[1])
     plt.close("all")
+
+
+def test_the_table_gives_the_dry_limits_distance_from_the_papers_mu_of_phi(tmp_path,
+                                                                          synthetic_fits):
+    dry = dry_table()
+    rows = {r["name"]: r for r in csv.DictReader(definition_figures.definitions_table(
+        synthetic_fits, tmp_path / "d.csv", dry=dry).open())}
+    diff = dry["mu"].values - definitions.mu_of_phi_paper(dry["phi"].values)
+    assert float(rows["dry_mu_of_phi_mean_paper"]["fitted"]) == pytest.approx(diff.mean(), rel=1e-5)
+    assert float(rows["dry_mu_of_phi_rms_paper"]["fitted"]) == pytest.approx(
+        (diff**2).mean() ** 0.5, rel=1e-5)
