@@ -91,21 +91,14 @@ def _definition_values(fits: xr.Dataset) -> dict[str, str]:
     (:mod:`.definitions`), or the reason in each why there is none."""
     keys = ("mu_of_phi", "I_scale", "I_scale_collapse", "placement", "verdicts_with_k",
             "model_or_definitions")
-    reason = fits.attrs.get("fit_error") or (
-        "not computed: a fits.nc without it, rerun the fit rule" if "I_scale" not in fits else
-        fits["I_scale"].attrs.get("failure_reason") if not np.isfinite(float(fits["I_scale"]))
-        else None)
+    reason = definitions.not_compared(fits)
     mu_of_phi = ("not computed (no fits)" if "mu_of_phi_rms_paper" not in fits else
                  f"mu - mu_paper(Phi) has mean {_num(fits['mu_of_phi_mean_paper'], 2)} and rms "
                  f"{_num(fits['mu_of_phi_rms_paper'], 2)} over the fitted cases")
     if reason:
         return {**dict.fromkeys(keys, f"not determined ({reason})"), "mu_of_phi": mu_of_phi}
-    raw = {r["name"]: r for r in compare_with_paper(fits)}
-    scaled = {r["name"]: r for r in compare_with_paper(definitions.scaled(fits))}
-    av, av_k = raw["alpha_v"], scaled["alpha_v"]
-    names = ("alpha_v", "mu_c", "delta_mu", "b", "phi_c", "a")
-    words = {n: (_short(verdict(raw[n], av["status"], av["fitted"])),
-                 _short(verdict(scaled[n], av["status"], av_k["fitted"]))) for n in names}
+    words = {n: (_short(v), _short(v_k))
+             for n, (_, _, v, v_k) in definitions.verdicts_with_k(fits).items()}
     missing = ("misses the tolerance", "outside the tolerance")
     by_scale = [n for n, (r, k) in words.items()
                 if r in missing and k in ("agrees", "within the tolerance")]

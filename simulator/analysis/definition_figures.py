@@ -13,16 +13,8 @@ from simulator import rheology
 from simulator.io import write_text
 
 from . import definitions
-from .figures import (_csv, _log_x, _missing, _plotted, _save, _scatter, alpha_v_label, draw_dry,
-                      has_fits)
-from .paper import PAPER, compare_with_paper, verdict
-
-#: the constants the paper's Table/eqs. (1)-(3) give, in the order the report lists them
-CONSTANTS = ("alpha_v", "mu_c", "delta_mu", "b", "phi_c", "a")
-
-
-def _paper(name: str) -> float:
-    return PAPER[name][0]
+from .figures import (_csv, _log_x, _missing, _paper, _plotted, _save, _scatter, alpha_v_label,
+                      draw_dry, has_dry, has_fits)
 
 
 def fig7_mu_of_phi(campaign: xr.Dataset, fits: xr.Dataset, path,
@@ -37,8 +29,8 @@ def fig7_mu_of_phi(campaign: xr.Dataset, fits: xr.Dataset, path,
     ax = axes[0]
     _scatter(ax, c, "phi", "mu", yerr="mu_std", xerr="phi_std")
     lines = ax.plot(phi, definitions.mu_of_phi_paper(phi), "k--", label="paper, eqs. (2)+(3)")
-    compared = has_fits(fits) and "I_scale" in fits  # a fits.nc of an earlier version lacks it
-    if compared:
+    reason = definitions.not_compared(fits)
+    if has_fits(fits) and "I_scale" in fits:  # a fits.nc of an earlier version lacks it
         Im = np.clip(rheology.Im_of_phi(phi, float(fits["phi_c"]), float(fits["a"])), 0, None)
         if np.isfinite(float(fits["delta_mu"])):
             mu = rheology.mu_of_Im(Im, *(float(fits[n]) for n in ("mu_c", "delta_mu", "b")))
@@ -51,11 +43,11 @@ def fig7_mu_of_phi(campaign: xr.Dataset, fits: xr.Dataset, path,
     ax.legend(handles=lines, fontsize=7)
     ax.set_xlabel("Φ")
     ax.set_ylabel("μ")
-    k = float(fits["I_scale"]) if compared else np.nan
-    if np.isfinite(k):
+    if reason is None:
+        k = float(fits["I_scale"])
         c["kIm"] = ("case", k * c["Im"].values)
         lo, hi = float(c["kIm"].min()), float(c["kIm"].max())
-        if dry is not None and dry.sizes.get("dry_case", 0):
+        if has_dry(dry):
             lo, hi = min(lo, k * float(dry["I"].min())), max(hi, k * float(dry["I"].max()))
         x = np.geomspace(max(lo / 2, 1e-4), hi * 2, 200)
         laws = (("mu", "μ", rheology.mu_of_Im(x, _paper("mu_c"), _paper("delta_mu"), _paper("b")),
@@ -72,8 +64,6 @@ def fig7_mu_of_phi(campaign: xr.Dataset, fits: xr.Dataset, path,
                        f"({alpha_v_label(fits)})")
             ax.set_ylabel(label)
     else:
-        reason = (fits["I_scale"].attrs.get("failure_reason", "") if compared else
-                  fits.attrs.get("fit_error") or "a fits.nc without it: rerun the fit rule")
         for ax in axes[1:]:
             ax.text(0.5, 0.5, f"k not determined:\n{reason}", ha="center", va="center",
                     fontsize=7, wrap=True, transform=ax.transAxes)
@@ -89,28 +79,20 @@ def definitions_table(fits: xr.Dataset, path, dry: xr.Dataset | None = None) -> 
     the dry limit's distance from the paper's μ(Φ) (no fluid and no definition of I in it)."""
     cols = ["name", "fitted", "err", "verdict", "with_k", "with_k_err", "verdict_with_k", "paper",
             "tolerance"]
-    if not has_fits(fits) or "I_scale" not in fits or not np.isfinite(float(fits["I_scale"])):
-        reason = (fits.attrs.get("fit_error") or ("a fits.nc without it: rerun the fit rule"
-                  if "I_scale" not in fits else fits["I_scale"].attrs.get("failure_reason", "")))
+    reason = definitions.not_compared(fits)
+    if reason:
         return write_text(_csv([{"name": "all", "verdict": f"not compared: {reason}"}], cols),
                           path)
-    raw = {r["name"]: r for r in compare_with_paper(fits)}
-    scaled = {r["name"]: r for r in compare_with_paper(definitions.scaled(fits))}
-    av = raw["alpha_v"]
-    rows = []
-    for name in CONSTANTS:
-        r, s = raw[name], scaled[name]
-        rows.append({"name": name, "fitted": r["fitted"], "err": r["err"],
-                     "verdict": verdict(r, av["status"], av["fitted"]),
-                     "with_k": s["fitted"], "with_k_err": s["err"],
-                     "verdict_with_k": verdict(s, av["status"], scaled["alpha_v"]["fitted"]),
-                     "paper": r["paper"], "tolerance": r["tolerance"]})
+    rows = [{"name": name, "fitted": r["fitted"], "err": r["err"], "verdict": v,
+             "with_k": s["fitted"], "with_k_err": s["err"], "verdict_with_k": v_k,
+             "paper": r["paper"], "tolerance": r["tolerance"]}
+            for name, (r, s, v, v_k) in definitions.verdicts_with_k(fits).items()]
     for name in ("mu_of_phi_rms_paper", "mu_of_phi_mean_paper", "paper_rms_mu", "paper_rms_phi",
                  "I_scale", "I_scale_rms_mu", "I_scale_rms_phi"):
         rows.append({"name": name, "fitted": float(fits[name]),
                      "err": float(fits["I_scale_err"]) if name == "I_scale" else "",
                      "verdict": fits[name].attrs["long_name"]})
-    if dry is not None and dry.sizes.get("dry_case", 0):
+    if has_dry(dry):
         diff = dry["mu"].values - definitions.mu_of_phi_paper(dry["phi"].values)
         rows += [{"name": "dry_mu_of_phi_rms_paper", "fitted": float(np.sqrt(np.mean(diff**2))),
                   "verdict": "rms of mu - mu_paper(Phi) over the dry limit's cells"},

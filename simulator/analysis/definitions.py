@@ -38,11 +38,14 @@ from simulator import rheology
 from . import lsq
 from .fitting import Cases
 from .lsq import FitError
-from .paper import PAPER
+from .paper import PAPER, compare_with_paper, verdict
 
 #: placement of the factor -> the exponent m of αv' = αv_paper k^-m (module docstring)
 PLACEMENTS = {"d": 2, "gamma_dot": 1, "stress": 0}
 K_RANGE = (1e-2, 1e2)  # searched on a log scale; beyond it k is not determined
+
+#: the constants of eqs. (1)-(3), in the order the report lists them
+CONSTANTS = ("alpha_v", "mu_c", "delta_mu", "b", "phi_c", "a")
 
 #: how each constant transforms into the paper's definition: value · k^power
 POWERS = {"b": 1, "a": -1, "mu_slope": -1, "cn_a": -1, "ct_b": 1, "ct_mu_slope": -1}
@@ -220,6 +223,28 @@ def definition_variables(cases: Cases, alpha_v: float,
         ("placement",), np.asarray(list(PLACEMENTS.values()), float),
         {**one, "long_name": "m of alpha_v' = alpha_v_paper k^-m"})
     return out, failures
+
+
+def not_compared(fits: xr.Dataset) -> str | None:
+    """Why a fits Dataset holds no comparison at one scale k, or None where it holds one."""
+    if fits.attrs.get("fit_error"):
+        return fits.attrs["fit_error"]
+    if "I_scale" not in fits:
+        return "a fits.nc without it: rerun the fit rule"
+    if not np.isfinite(float(fits["I_scale"])):
+        return fits["I_scale"].attrs.get("failure_reason", "no finite k")
+    return None
+
+
+def verdicts_with_k(fits: xr.Dataset) -> dict[str, tuple[dict, dict, str, str]]:
+    """Each of :data:`CONSTANTS` -> (its row raw, its row with k, the verdict raw, the verdict
+    with k): :func:`simulator.analysis.paper.compare_with_paper` and ``verdict`` on the fits and
+    on :func:`scaled`, the latter at the scaled αv."""
+    raw = {r["name"]: r for r in compare_with_paper(fits)}
+    with_k = {r["name"]: r for r in compare_with_paper(scaled(fits))}
+    status = raw["alpha_v"]["status"]
+    return {n: (raw[n], with_k[n], verdict(raw[n], status, raw["alpha_v"]["fitted"]),
+                verdict(with_k[n], status, with_k["alpha_v"]["fitted"])) for n in CONSTANTS}
 
 
 def favoured_placement(fits: xr.Dataset) -> str:

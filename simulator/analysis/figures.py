@@ -86,10 +86,15 @@ def _scatter(ax, ds, x, y, yerr=None, xerr=None, legend=False):
                   bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
 
 
+def has_dry(dry: xr.Dataset | None) -> bool:
+    """Whether a dry table (:mod:`simulator.studies.dry_limit`) with at least one case is given."""
+    return dry is not None and bool(dry.sizes.get("dry_case", 0))
+
+
 def draw_dry(ax, dry: xr.Dataset | None, x: str, y: str, scale: float = 1.0) -> list:
     """The dry limit of the same DEM (:mod:`simulator.studies.dry_limit`, Im = I) on ``ax``:
     ``x`` is ``I`` (times ``scale``) or ``phi``; error bars the sem. Nothing without it."""
-    if dry is None or not dry.sizes.get("dry_case", 0):
+    if not has_dry(dry):
         return []
     xs = dry[x].values * (scale if x == "I" else 1.0)
     return [ax.errorbar(xs, dry[y].values, yerr=dry[f"{y}_sem"].values, fmt="x", color="k",
@@ -150,7 +155,7 @@ def fig3_collapse(campaign: xr.Dataset, fits: xr.Dataset, path,
     ``dry``, the dry limit of the same DEM at Im = I."""
     c = _plotted(campaign, fits)
     lo, hi = c["Im"].min().item(), c["Im"].max().item()
-    if dry is not None and dry.sizes.get("dry_case", 0):
+    if has_dry(dry):
         lo, hi = min(lo, float(dry["I"].min())), max(hi, float(dry["I"].max()))
     Im = np.geomspace(max(lo / 2, 1e-4), hi * 2, 200)
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
@@ -202,11 +207,11 @@ def fig4_viscosities(campaign: xr.Dataset, fits: xr.Dataset, path) -> Path:
             p = phi[phi < fitted[1]]
             lines += ax.plot(p, law(p, *fitted), "k-", label=f"fit eq. ({6 if y == 'cn' else 7})")
         elif y == "ct" and np.all(np.isfinite(fitted[:3])) and "ct_mu_slope" in fits and \
-                np.isfinite(float(fits["ct_mu_slope"])):  # eq. (7) in its limit Im << b
+                np.isfinite(float(fits["ct_mu_slope"])):  # eq. (7) in its limit b X >> 1
             p = phi[phi < fitted[1]]
             X = fitted[0] * p / (fitted[1] - p)
             lines += ax.plot(p, fitted[2] * X**2 + float(fits["ct_mu_slope"]) * X, "k-",
-                             label="fit, eq. (7) at Im ≪ b")
+                             label="fit, eq. (7) at b X ≫ 1")
         lines += ax.plot(phi[below_paper], law(phi[below_paper], *ref_args), "k--", label="paper")
         ax.set_yscale("log")
         v = c[y].values  # the curves diverge at Φc: frame the data, not the asymptote

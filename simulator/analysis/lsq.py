@@ -155,23 +155,26 @@ def eq7_form(a: float, phi_c: float) -> Form:
 
 
 def eq7_linear_form(a: float, phi_c: float) -> Form:
-    """The limit b X ≫ 1 (Im ≪ b) of eq. (7): ct = μc X² + (δμ/b) X, X = aΦ/(Φc−Φ), a and Φc held.
+    """The limit b X ≫ 1 of eq. (7): ct = μc X² + (δμ/b) X, X = aΦ/(Φc−Φ), a and Φc held.
 
-    Eq. (7) is eq. (2) over Im² with Im = 1/X: where eq. (2) is linear in Im over the cases, eq. (7)
-    measures μc and the slope δμ/b but not δμ and b apart (b runs to its upper search bound), as
-    ``EQ2_LINEAR``; no nonlinear parameter (θ fixed at 1, unused).
+    Eq. (7) is eq. (2) over Im² with Im = 1/X. Where its b runs to the upper search bound, it
+    measures μc and the slope δμ/b but not δμ and b apart, as ``EQ2_LINEAR`` does for eq. (2);
+    no nonlinear parameter (θ fixed at 1, unused).
     """
 
-    def basis(phi, _):
-        X = a * phi / (phi_c - phi)
-        return np.zeros_like(phi), np.column_stack([X**2, X])
+    def X(phi):
+        return a * phi / (phi_c - phi)
 
-    return Form(
-        "eq7_linear", ("mu_c", "slope"), "none", basis,
-        lambda c, t: np.array([c[0], c[1]]),
-        lambda x, p: (a * x / (phi_c - x)) ** 2 * p[0] + (a * x / (phi_c - x)) * p[1],
-        lambda x: (0.0, 1.0, 1.0),
-    )
+    def basis(phi, _):
+        x = X(phi)
+        return np.zeros_like(phi), np.column_stack([x**2, x])
+
+    def model(phi, p):
+        x = X(phi)
+        return x**2 * p[0] + x * p[1]
+
+    return Form("eq7_linear", ("mu_c", "slope"), "none", basis,
+                lambda c, t: np.array([c[0], c[1]]), model, lambda x: (0.0, 1.0, 1.0))
 
 
 def log_profile_fit(f: Callable, log_range: tuple[float, float], dof: int, what: str,
