@@ -16,6 +16,8 @@ Reports medians over ``--reps`` repetitions (after a warm-up that compiles) of
 - ``ratio`` = coupled / fluid,
 - ``path``: ``fused`` (the coupled step's default) or ``link`` (``--path link``, the link-list
   reference of :mod:`simulator.coupling.exchange`),
+- ``boundary``: the grains' boundary (``--boundary``: ``bounce_back``, the default, or
+  ``interpolated``),
 - ``parts_ms``: milliseconds per coupled step of each part of :func:`simulator.coupling.step.
   step` (``hold``, ``dem``, ``move``, ``halo``, ``owner_scan``, ``stream_collide``, or ``fluid``
   on the link path, ``exchange``, ``checks``), medians over as many further repetitions timed
@@ -39,6 +41,7 @@ import numpy as np
 from simulator import units
 from simulator.bench.common import FluidSteps, prepare
 from simulator.coupling import step as coupled
+from simulator.coupling.boundary import BOUNDARIES
 from simulator.dem import contacts as ct
 from simulator.dem.particles import BOTTOM, FREE, make_particles
 from simulator.laps import Laps, no_lap
@@ -59,6 +62,9 @@ def add_arguments(p):
     p.add_argument("--steps", type=int, default=20, help="coupled steps per repetition")
     p.add_argument("--d-over-dx", type=float, default=D_OVER_DX,
                    help="grain diameter in nodes (the lattice is scaled from --nx, --ny at 8)")
+    p.add_argument("--boundary", choices=BOUNDARIES, default="bounce_back",
+                   help="grains' boundary in the fluid: halfway bounce-back (default) or "
+                        "interpolated (Bouzidi et al. 2001 on the exact circle)")
     p.add_argument("--path", choices=("fused", "link"), default="fused",
                    help="grain boundary: found from the owner map in the fused step (default) "
                         "or the link-list reference (same results to round-off)")
@@ -91,8 +97,8 @@ def scaled(nodes_at_8: int, d_over_dx: float) -> int:
 
 
 def build(nx: int, ny: int, phi: float, fused: bool = True, nu_si: float = NU,
-          d_over_dx: float = D_OVER_DX):
-    """The scene on an nx x ny lattice (nodes at ``d_over_dx``)."""
+          d_over_dx: float = D_OVER_DX, boundary: str = "bounce_back"):
+    """The scene on an nx x ny lattice (nodes at ``d_over_dx``), grains with ``boundary``."""
     lat = lattice(nu_si, d_over_dx)
     u = lat.units
     rng = np.random.default_rng(0)
@@ -109,7 +115,7 @@ def build(nx: int, ny: int, phi: float, fused: bool = True, nu_si: float = NU,
     law = ct.law_table(ct.PairLaw(KN, 0.5, 0.4))
     fluid = Fluid(Relaxation.mrt(lat.tau), make_boundaries("walls"))
     c, s = coupled.build(fluid, FluidState.uniform(ny, nx), u, p, law, gap_lu=GAP_D * d_over_dx,
-                         fused=fused)
+                         fused=fused, boundary=boundary)
     return lat, fluid, c, s, pos
 
 
@@ -123,7 +129,7 @@ def run(args) -> dict:
     prepare(args.reps, args.threads)
     nx, ny = scaled(args.nx, args.d_over_dx), scaled(args.ny, args.d_over_dx)
     lat, fluid, c, s, pos = build(nx, ny, args.phi, args.path == "fused",
-                                  d_over_dx=args.d_over_dx)
+                                  d_over_dx=args.d_over_dx, boundary=args.boundary)
     nodes = nx * ny
     fluid_steps = FluidSteps(fluid, FluidState.uniform(ny, nx))
     fluid_steps(4)
@@ -156,6 +162,7 @@ def run(args) -> dict:
             "phi_layer": float(args.phi), "phi_box": float(area / nodes),
             "d_over_dx": args.d_over_dx, "tau": lat.tau, "n_sub": c.n_sub,
             "threads": args.threads, "reps": args.reps, "path": args.path,
+            "boundary": args.boundary,
             "coupled_mlups": cm, "fluid_mlups": fm, "ratio": cm / fm,
             "parts_ms": {k: 1e3 * float(np.median([p[k] for p in parts])) / args.steps
                          for k in parts[0]},

@@ -50,6 +50,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numba import njit, prange
 
+from simulator.coupling.boundary import wall_fraction
 from simulator.coupling.mapping import KERNEL, Mapping, map_grains, nearest_image
 from simulator.laps import no_lap
 from simulator.lbm import solver
@@ -89,38 +90,26 @@ def fill_solid_equilibrium(f, nx, pos, vel, omega, solid_start, solid_y, solid_x
 
 
 @njit(**KERNEL)
-def bounce_back_links(f, nx, pos, vel, omega, link_start, link_y, link_x, link_dir, ex, ey, opp,
-                      w, rho0, gi, force, torque, mass):
+def bounce_back_links(f, nx, owner, pos, vel, omega, r_h, link_start, link_y, link_x, link_dir,
+                      ex, ey, opp, w, rho0, gi, interpolated, force, torque, mass):
     """Write the bounced population of every link into the slot its fluid node pulls, the
     momentum exchanged (Wen et al. 2014) into ``force[g]`` (N, 2) and ``torque[g]`` (N,), and
     the mass the links give the fluid, sum (f_opp - f_j), into ``mass[g]`` (N,). ``gi`` = 1
-    gives Wen's rule, 0 the classical one, dP = e_j (f_j + f_opp)."""
+    gives Wen's rule, 0 the classical one, dP = e_j (f_j + f_opp); ``interpolated``: the
+    bounce of :func:`_bounce`."""
     for g in range(link_start.shape[0] - 1):
         fx_sum = 0.0
         fy_sum = 0.0
         t_sum = 0.0
         m_sum = 0.0
-        # locals: the writes into f could alias these arrays, so LLVM would reload them per link
-        px, py, vx, vy, om = pos[g, 0], pos[g, 1], vel[g, 0], vel[g, 1], omega[g]
         for k in range(link_start[g], link_start[g + 1]):
-            y = link_y[k]
-            x = link_x[k]
             j = link_dir[k]
-            rx = nearest_image(x - 0.5 + 0.5 * ex[j] - px, nx)
-            ry = y - 0.5 + 0.5 * ey[j] - py
-            ubx = vx - om * ry
-            uby = vy + om * rx
-            fj = f[j, y, x]
-            fo = fj - 6.0 * w[j] * rho0 * (ex[j] * ubx + ey[j] * uby)
-            # The raw (unwrapped) slot is what the pull reads: a halo column at the x edge.
-            f[opp[j], y + ey[j], x + ex[j]] = fo
-            # dP = (e_j - u_b) f_j + (e_j + u_b) f_opp, since e_opp = -e_j.
-            dpx = ex[j] * (fj + fo) + gi * ubx * (fo - fj)
-            dpy = ey[j] * (fj + fo) + gi * uby * (fo - fj)
+            dpx, dpy, dt, dm = _bounce(f, link_y[k], link_x[k], opp[j], j, ex[j], ey[j], w[j], g,
+                                       nx, pos, vel, omega, rho0, gi, interpolated, r_h, owner)
             fx_sum += dpx
             fy_sum += dpy
-            t_sum += rx * dpy - ry * dpx
-            m_sum += fo - fj
+            t_sum += dt
+            m_sum += dm
         force[g, 0] = fx_sum
         force[g, 1] = fy_sum
         torque[g] = t_sum
@@ -129,18 +118,62 @@ def bounce_back_links(f, nx, pos, vel, omega, link_start, link_y, link_x, link_d
 
 # --------------------------------------------------------------------------- the fused step
 @njit(inline="always", error_model="numpy")
-def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi):
+def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, interpolated, r_h,
+            owner):
     """The link (x, j) of fluid node (y, x) into the node x + e_j of grain g, j = opp(q): write
-    f_q := f*_j(x) - 6 w_j rho_0 e_j . u_b into the slot of x + e_j that x pulls along q (raw,
-    unwrapped: a halo column at the x edge); return its (dP_x, dP_y, torque, mass), exactly as
-    :func:`bounce_back_links` computes them per link."""
-    rx = nearest_image(x - 0.5 + 0.5 * ex_j - pos[g, 0], nx)
-    ry = y - 0.5 + 0.5 * ey_j - pos[g, 1]
+    the population f_q that x pulls from the slot of x + e_j (raw, unwrapped: a halo column at
+    the x edge) and return the link's (dP_x, dP_y, torque, mass).
+
+    Halfway (``interpolated`` False): f_q := f*_j(x) - 6 w_j rho_0 e_j . u_b, the wall at the
+    link's midpoint. ``interpolated``: the linear interpolated bounce-back of Bouzidi,
+    Firdaouss & Lallemand 2001 (Phys. Fluids 13, 3452, eq. 5) with the moving-wall term of
+    Lallemand & Luo 2003, the wall at the fraction t of the link where it meets the circle of
+    radius r_h (:func:`wall_fraction`), u_b taken there:
+
+        t < 1/2:  f_q = 2t f*_j(x) + (1 - 2t) f*_j(x - e_j) - 6 w_j rho_0 e_j . u_b
+        t >= 1/2: f_q = [f*_j(x) + (2t - 1) f*_q(x) - 6 w_j rho_0 e_j . u_b] / (2t)
+
+    and the halfway rule where t < 1/2 and x - e_j is not a fluid node of the interior (a
+    one-node gap, another grain, a wall row). Both read only post-collision values of fluid
+    nodes, which no link overwrites: links can be done in any order. Exchange, whatever gave
+    f_q: dP = (e_j - gi u_b) f*_j + (e_j + gi u_b) f_q (gi = 0: classical, exactly what the
+    fluid loses through the link in the stream; gi = 1: Wen et al. 2014), torque with the lever
+    arm to the wall point, mass f_q - f*_j (the correction of :mod:`simulator.coupling.refill`
+    returns it)."""
+    yb = y
+    xb = x
+    if interpolated:
+        dxn = nearest_image(x - 0.5 - pos[g, 0], nx)
+        dyn = y - 0.5 - pos[g, 1]
+        t = wall_fraction(dxn, dyn, ex_j, ey_j, r_h[g])
+        if t < 0.5:
+            ny = owner.shape[0] - 2
+            yb = y - ey_j
+            xb = x - ex_j
+            if xb < 1:
+                xb += nx
+            elif xb > nx:
+                xb -= nx
+            if yb < 1 or yb > ny or owner[yb, xb] >= 0:
+                t = 0.5  # no second fluid node behind x: the halfway rule
+        rx = dxn + t * ex_j
+        ry = dyn + t * ey_j
+    else:
+        t = 0.5
+        rx = nearest_image(x - 0.5 + 0.5 * ex_j - pos[g, 0], nx)
+        ry = y - 0.5 + 0.5 * ey_j - pos[g, 1]
     ubx = vel[g, 0] - omega[g] * ry
     uby = vel[g, 1] + omega[g] * rx
     fj = f[j, y, x]
-    fo = fj - 6.0 * w_j * rho0 * (ex_j * ubx + ey_j * uby)
+    wall = 6.0 * w_j * rho0 * (ex_j * ubx + ey_j * uby)
+    if interpolated and t < 0.5:
+        fo = 2.0 * t * fj + (1.0 - 2.0 * t) * f[j, yb, xb] - wall
+    elif interpolated and t > 0.5:
+        fo = (fj + (2.0 * t - 1.0) * f[q, y, x] - wall) / (2.0 * t)
+    else:
+        fo = fj - wall
     f[q, y + ey_j, x + ex_j] = fo
+    # dP = (e_j - u_b) f_j + (e_j + u_b) f_opp, since e_opp = -e_j.
     dpx = ex_j * (fj + fo) + gi * ubx * (fo - fj)
     dpy = ey_j * (fj + fo) + gi * uby * (fo - fj)
     return dpx, dpy, rx * dpy - ry * dpx, fo - fj
@@ -164,8 +197,8 @@ def _gather(acc, run, g, link):
 
 
 @njit(parallel=True, **KERNEL)
-def bounce_back_owned(f, nx, owner, pos, vel, omega, rho0, gi, share, force, torque, mass,
-                      blocks):
+def bounce_back_owned(f, nx, owner, pos, vel, omega, r_h, rho0, gi, interpolated, share,
+                      force, torque, mass, blocks):
     """The moving bounce-back of :func:`bounce_back_links` with the links found on the fly
     from ``owner`` instead of a list: every fluid node x that would pull along q from a node
     x - e_q = x + e_j owned by grain g gets the bounced value in that slot of ``f`` (j =
@@ -180,6 +213,9 @@ def bounce_back_owned(f, nx, owner, pos, vel, omega, rho0, gi, share, force, tor
     read by no fluid node; :func:`fill_solid` tidies them where the stored state is read.
     Colliding them costs less than skipping them: the test in the loop kept the kernel scalar
     (benchmarks/coupled.md, "Solid nodes collided too").
+
+    ``interpolated``: the interpolated bounce-back of :func:`_bounce` with the hydrodynamic
+    radii ``r_h`` (N,), instead of the halfway rule.
 
     Writes those slots and f_0 of ``f``, and per grain ``force`` (N, 2), ``torque`` (N,),
     ``mass`` (N,): the momentum, torque and mass its links exchange during the stream that
@@ -215,35 +251,43 @@ def bounce_back_owned(f, nx, owner, pos, vel, omega, rho0, gi, share, force, tor
                     continue
                 s0 = 0.0
                 if o1 >= 0:
-                    link = _bounce(f, y, x, 1, 5, -1, 0, 1 / 9, o1, nx, pos, vel, omega, rho0, gi)
+                    link = _bounce(f, y, x, 1, 5, -1, 0, 1 / 9, o1, nx, pos, vel, omega, rho0, gi,
+                                  interpolated, r_h, owner)
                     run = _gather(acc, run, o1, link)
                     s0 += share[o1]
                 if o2 >= 0:
-                    link = _bounce(f, y, x, 2, 6, -1, -1, 1 / 36, o2, nx, pos, vel, omega, rho0, gi)
+                    link = _bounce(f, y, x, 2, 6, -1, -1, 1 / 36, o2, nx, pos, vel, omega, rho0, gi,
+                                  interpolated, r_h, owner)
                     run = _gather(acc, run, o2, link)
                     s0 += share[o2]
                 if o3 >= 0:
-                    link = _bounce(f, y, x, 3, 7, 0, -1, 1 / 9, o3, nx, pos, vel, omega, rho0, gi)
+                    link = _bounce(f, y, x, 3, 7, 0, -1, 1 / 9, o3, nx, pos, vel, omega, rho0, gi,
+                                  interpolated, r_h, owner)
                     run = _gather(acc, run, o3, link)
                     s0 += share[o3]
                 if o4 >= 0:
-                    link = _bounce(f, y, x, 4, 8, 1, -1, 1 / 36, o4, nx, pos, vel, omega, rho0, gi)
+                    link = _bounce(f, y, x, 4, 8, 1, -1, 1 / 36, o4, nx, pos, vel, omega, rho0, gi,
+                                  interpolated, r_h, owner)
                     run = _gather(acc, run, o4, link)
                     s0 += share[o4]
                 if o5 >= 0:
-                    link = _bounce(f, y, x, 5, 1, 1, 0, 1 / 9, o5, nx, pos, vel, omega, rho0, gi)
+                    link = _bounce(f, y, x, 5, 1, 1, 0, 1 / 9, o5, nx, pos, vel, omega, rho0, gi,
+                                  interpolated, r_h, owner)
                     run = _gather(acc, run, o5, link)
                     s0 += share[o5]
                 if o6 >= 0:
-                    link = _bounce(f, y, x, 6, 2, 1, 1, 1 / 36, o6, nx, pos, vel, omega, rho0, gi)
+                    link = _bounce(f, y, x, 6, 2, 1, 1, 1 / 36, o6, nx, pos, vel, omega, rho0, gi,
+                                  interpolated, r_h, owner)
                     run = _gather(acc, run, o6, link)
                     s0 += share[o6]
                 if o7 >= 0:
-                    link = _bounce(f, y, x, 7, 3, 0, 1, 1 / 9, o7, nx, pos, vel, omega, rho0, gi)
+                    link = _bounce(f, y, x, 7, 3, 0, 1, 1 / 9, o7, nx, pos, vel, omega, rho0, gi,
+                                  interpolated, r_h, owner)
                     run = _gather(acc, run, o7, link)
                     s0 += share[o7]
                 if o8 >= 0:
-                    link = _bounce(f, y, x, 8, 4, -1, 1, 1 / 36, o8, nx, pos, vel, omega, rho0, gi)
+                    link = _bounce(f, y, x, 8, 4, -1, 1, 1 / 36, o8, nx, pos, vel, omega, rho0, gi,
+                                  interpolated, r_h, owner)
                     run = _gather(acc, run, o8, link)
                     s0 += share[o8]
                 f[0, y, x] += s0
@@ -281,6 +325,10 @@ class MovingGrains:
     ``apply`` runs them as the last halo filler (the mapping must list its links);
     :func:`stream_with_grains` is the other way of the module docstring.
 
+    ``interpolated`` selects the interpolated bounce-back of :func:`_bounce` (the wall where the
+    link meets the circle of radius r_h) instead of the halfway rule (scene key ``boundary:
+    interpolated``).
+
     ``galilean_invariant`` selects Wen et al.'s exchange; False (what the coupled step uses)
     gives the classical one, which together with the covering/uncovering impulses of ``move_grains`` conserves fluid
     + grain momentum exactly but makes the force noisier (see :mod:`simulator.coupling.refill`).
@@ -296,6 +344,7 @@ class MovingGrains:
     share_lu: np.ndarray
     rho_solid: float
     galilean_invariant: bool
+    interpolated: bool = False
 
     def __post_init__(self):
         n = self.mapping.n_grains
@@ -312,11 +361,11 @@ class MovingGrains:
     @classmethod
     def build(cls, pos_lu, radius_lu, ny: int, nx: int, vel_lu=None, omega_lu=None, *,
               gap_lu: float, galilean_invariant: bool, rho_solid: float = 1.0,
-              links: bool = True) -> "MovingGrains":
+              links: bool = True, interpolated: bool = False) -> "MovingGrains":
         """Map the grains and allocate the force buffers (velocities default to rest).
         ``gap_lu``: contact minus hydrodynamic radius [nodes]; ``galilean_invariant``: the
         exchange (class docstring). ``links=False``: the mapping counts its links without listing them (for
-        :func:`stream_with_grains` only)."""
+        :func:`stream_with_grains` only); ``interpolated``: the boundary (class docstring)."""
         mapping = map_grains(pos_lu, radius_lu, ny, nx, gap_lu, links)
         n = mapping.n_grains
         pos = np.array(pos_lu, dtype=np.float64).reshape(n, 2)
@@ -324,7 +373,8 @@ class MovingGrains:
         omega = np.zeros(n) if omega_lu is None else np.array(omega_lu, np.float64).reshape(n)
         return cls(mapping=mapping, pos_lu=pos, vel_lu=vel, omega_lu=omega,
                    force_lu=np.zeros((n, 2)), torque_lu=np.zeros(n), mass_lu=np.zeros(n),
-                   share_lu=np.zeros(n), rho_solid=rho_solid, galilean_invariant=galilean_invariant)
+                   share_lu=np.zeros(n), rho_solid=rho_solid, galilean_invariant=galilean_invariant,
+                   interpolated=interpolated)
 
     def apply(self, f: np.ndarray, nx: int) -> None:
         m = self.mapping
@@ -334,9 +384,9 @@ class MovingGrains:
         fill_solid_equilibrium(f, nx, self.pos_lu, self.vel_lu, self.omega_lu, m.solid_start,
                                m.solid_y, m.solid_x, self.rho_solid, EX, EY, W)
         # After the solid fill: link slots live in solid nodes (or their halo images).
-        bounce_back_links(f, nx, self.pos_lu, self.vel_lu, self.omega_lu, m.link_start, m.link_y,
-                          m.link_x, m.link_dir, EX, EY, OPP, W, self.rho_solid,
-                          float(self.galilean_invariant),
+        bounce_back_links(f, nx, m.owner, self.pos_lu, self.vel_lu, self.omega_lu, m.r_h,
+                          m.link_start, m.link_y, m.link_x, m.link_dir, EX, EY, OPP, W,
+                          self.rho_solid, float(self.galilean_invariant), self.interpolated,
                           self.force_lu, self.torque_lu, self.mass_lu)
 
 
@@ -356,10 +406,11 @@ def stream_with_grains(fluid: "solver.Fluid", state: "solver.FluidState",
     :func:`fill_solid`. ``lap(part)`` after each of the three (:mod:`simulator.laps`)."""
     solver.fill_halo(fluid, state)
     lap("halo")
-    bounce_back_owned(state.f, state.nx, grains.mapping.owner, grains.pos_lu, grains.vel_lu,
-                      grains.omega_lu, grains.rho_solid, float(grains.galilean_invariant),
-                      grains.share_lu, grains.force_lu, grains.torque_lu, grains.mass_lu,
-                      SCAN_BLOCKS)
+    m = grains.mapping
+    bounce_back_owned(state.f, state.nx, m.owner, grains.pos_lu, grains.vel_lu, grains.omega_lu,
+                      m.r_h, grains.rho_solid, float(grains.galilean_invariant),
+                      grains.interpolated, grains.share_lu, grains.force_lu, grains.torque_lu,
+                      grains.mass_lu, SCAN_BLOCKS)
     lap("owner_scan")
     r = fluid.relaxation
     stream_collide(state.f, state.f_next, state.nx, r.s_e, r.s_eps, r.s_q, r.s_nu,

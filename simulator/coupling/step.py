@@ -45,6 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from simulator.coupling.boundary import is_interpolated
 from simulator.coupling.exchange import MovingGrains, fill_solid, stream_with_grains, with_grains
 from simulator.coupling.light import added_mass_si, with_virtual_mass
 from simulator.coupling.refill import move_grains
@@ -136,7 +137,8 @@ def lattice_view(units: LatticeUnits, p: Particles):
 def build(fluid: solver.Fluid, fluid_state: solver.FluidState, units: LatticeUnits,
           particles: Particles, law: np.ndarray, *, gap_lu: float,
           virtual_mass: float = 0.0, average: bool = True, grain_force_si=None,
-          dt_fraction: float = integrate.DEFAULT_DT_FRACTION, wall=None, fused: bool = True):
+          dt_fraction: float = integrate.DEFAULT_DT_FRACTION, wall=None, fused: bool = True,
+          boundary: str = "bounce_back"):
     """(Coupling, CoupledState) for ``particles`` (SI, true masses) in ``fluid``.
 
     ``gap_lu``: contact minus hydrodynamic radius [nodes] (:mod:`simulator.coupling.mapping`).
@@ -145,14 +147,15 @@ def build(fluid: solver.Fluid, fluid_state: solver.FluidState, units: LatticeUni
     grains (Schwarz et al. 2015, :mod:`simulator.coupling.light`; measured to help only with the
     one-step force and tau >~ 0.8, and to hurt with the average at tau <= 0.55: off by default).
     ``grain_force_si`` (N, 2) or (2,): constant force on the grains [N m-1]. ``fused``: see
-    :class:`Coupling` (the link lists are built only for ``fused=False``).
+    :class:`Coupling` (the link lists are built only for ``fused=False``). ``boundary``:
+    ``bounce_back`` (halfway) or ``interpolated`` (:mod:`simulator.coupling.exchange`).
     """
     ny, nx = fluid_state.shape
     n = particles.n
     pos, vel, omega = lattice_view(units, particles)
     grains = MovingGrains.build(pos, particles.radius / units.dx_si, ny, nx, vel_lu=vel,
                                 omega_lu=omega, gap_lu=gap_lu, galilean_invariant=False,
-                                links=not fused)
+                                links=not fused, interpolated=is_interpolated(boundary))
     r_h_si = grains.mapping.r_h * units.dx_si
     added = virtual_mass * added_mass_si(r_h_si, units.rho_si, particles.kind)
     # without the remedy the DEM integrates the caller's Particles object itself

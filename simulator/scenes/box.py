@@ -1,6 +1,7 @@
 """A box of fluid, of grains, or of both: the one scene format for small studies and tests.
 
-Scene file (YAML, ``scene: box``; keys of :class:`Config`, grains one by one as :class:`Grain`)::
+Scene file (YAML, ``scene: box``; the keys, their defaults and refusals are
+:mod:`simulator.scenes.box_config`'s ``Config``, grains one by one as its ``Grain``)::
 
     scene: box
     nx: 64            # lattice nodes along x (periodic) ...
@@ -19,15 +20,20 @@ Scene file (YAML, ``scene: box``; keys of :class:`Config`, grains one by one as 
     sample_every: 0.01
 
 Only the parts a scene needs are built (DESIGN.md sec. 3): no grains -> the fluid step alone; no
-fluid -> the DEM alone; both -> :mod:`simulator.coupling.step`. Outputs: DIR/timeseries.nc (per
-sample and grain: hydrodynamic force and torque, velocity, angular velocity, position),
-DIR/snapshots.nc when ``snapshot_every`` is set (fluid velocity and density), DIR/run.json.
+fluid -> the DEM alone; grains all fixed -> the fluid past them, no DEM
+(:mod:`simulator.coupling.fixed`); otherwise :mod:`simulator.coupling.step`. ``boundary``
+chooses the grains' boundary in the fluid (halfway bounce-back or interpolated,
+:mod:`simulator.coupling.exchange`). Outputs: DIR/timeseries.nc (per sample and grain:
+hydrodynamic force and torque, velocity, angular velocity, position; per sample the fluid's mean
+and superficial velocity and, for a periodic box driven by a body force along x, the
+permeability k = nu U / g_x), DIR/snapshots.nc when ``snapshot_every`` is set (fluid velocity and
+density), DIR/run.json.
 
 Refused before any step, with the fix named: grains overlapping a wall or each other, a gap that
 leaves no fluid node between touching grains, tau or Mach outside the window (the fluid bound
 against u_max and the scene's own wall and grain speeds, the solid bound of
-:data:`simulator.units.SOLID_MACH_MAX` against the grains'), grains but none free (the DEM needs
-one). The DEM has no contact with the lattice walls: a grain that reaches one
+:data:`simulator.units.SOLID_MACH_MAX` against the grains'), prescribed grains but none free (the
+DEM needs one), fixed grains without fluid (nothing would move). The DEM has no contact with the lattice walls: a grain that reaches one
 stops the run with an error (keep grains away from walls, or use periodic y).
 """
 from __future__ import annotations
@@ -43,131 +49,21 @@ import numpy as np
 import xarray as xr
 
 from simulator import io, units
+from simulator.coupling import fixed
 from simulator.coupling import step as coupled
-from simulator.coupling.mapping import GAP_MIN_LU, hydrodynamic_radius
+from simulator.coupling.boundary import is_interpolated
+from simulator.coupling.exchange import hydrodynamic_forces
+from simulator.coupling.mapping import hydrodynamic_radius
 from simulator.dem import contacts as ct
 from simulator.dem import integrate
 from simulator.dem.particles import BOTTOM, FREE, make_particles
 from simulator.lbm import fields, solver
 from simulator.lbm.boundaries import make_boundaries
 from simulator.lbm.collision import Relaxation
-from simulator.config import described, from_mapping
+from simulator.config import from_mapping
 from simulator.scenes import cost
+from simulator.scenes.box_config import Config
 from simulator.scenes.interface import Scene, to_stderr
-
-MOTIONS = ("free", "fixed", "prescribed")
-#: the default gap between contact and hydrodynamic radius of a box scene: one node, the
-#: paper's "at least one fluid node" between touching grains
-GAP_LU = 1.0
-
-@dataclass(frozen=True)
-class Grain:
-    """One disk: centre, radius, density and how it moves."""
-
-    x: float = described(None, "centre x [m] (0 <= x < nx dx)")
-    y: float = described(None, "centre y [m]")
-    radius: float = described(None, "contact radius [m]")
-    density: float = described(None, "grain density [kg m-3]")
-    motion: str = described("free", "free, fixed, or prescribed (moves at vx, vy, omega for ever)")
-    vx: float = described(0.0, "initial (free) or imposed (prescribed) velocity x [m s-1]")
-    vy: float = described(0.0, "initial or imposed velocity y [m s-1]")
-    omega: float = described(0.0, "initial or imposed angular velocity [s-1]")
-
-    def __post_init__(self):
-        for key in ("x", "y", "radius", "density"):
-            if getattr(self, key) is None:
-                raise ValueError(f"key {key!r} is required")
-        for key in ("radius", "density"):
-            if not getattr(self, key) > 0:
-                raise ValueError(f"key {key!r} must be > 0 (got {getattr(self, key)})")
-        if self.motion not in MOTIONS:
-            raise ValueError(f"key 'motion' = {self.motion!r} must be one of {MOTIONS}")
-        if self.motion == "fixed" and (self.vx or self.vy or self.omega):
-            raise ValueError("a fixed grain has no velocity: use motion: prescribed")
-
-
-@dataclass(frozen=True)
-class Config:
-    """A periodic-x box of fluid and/or grains."""
-
-    nx: int = described(64, "lattice nodes along x (periodic); the box is nx dx long")
-    ny: int = described(64, "lattice nodes along y; the box is ny dx high")
-    dx: float = described(1e-4, "lattice spacing [m]")
-    y: str = described("periodic", "y boundary: 'periodic' or 'walls' (bounce-back at y = 0, ny dx)")
-    wall_velocity_bottom: float = described(0.0, "bottom wall velocity along x [m s-1] (walls)")
-    wall_velocity_top: float = described(0.0, "top wall velocity along x [m s-1] (walls)")
-    fluid: bool = described(True, "false: grains only (no lattice)")
-    rho_f: float = described(1000.0, "fluid density [kg m-3]")
-    nu: float = described(1e-6, "kinematic viscosity [m2 s-1]")
-    tau: float | None = described(None, "relaxation time (lattice units); sets dt = (tau-1/2) dx^2/(3 nu)")
-    u_max: float | None = described(None, "fastest fluid speed [m s-1] expected (walls and grain "
-                             "speeds are added): Mach check, and dt when tau is not given")
-    body_force: list[float] = described((0.0, 0.0), "acceleration of the fluid [m s-2] (x, y)")
-    gravity: list[float] = described((0.0, 0.0), "gravity on the grains [m s-2]; with a fluid they feel "
-                              "(rho_s - rho_f) V g (no hydrostatic gradient is simulated)")
-    grains: list[dict] = described((), "grains, one mapping each (keys of Grain)")
-    kn: float = described(1e3, "normal contact stiffness [N m-2]")
-    restitution: float = described(0.5, "normal restitution coefficient")
-    mu: float = described(0.4, "grain-grain friction coefficient")
-    gap_lu: float = described(GAP_LU, "contact radius minus hydrodynamic radius [lattice nodes]")
-    average: bool = described(True, "hold the hydrodynamic force averaged over two lattice steps")
-    virtual_mass: float = described(0.0, "virtual-mass coefficient C_V (0: off)")
-    duration: float = described(0.1, "simulated time [s]")
-    sample_every: float = described(0.01, "time between samples [s]")
-    snapshot_every: float | None = described(None, "time between fluid snapshots [s] (none: no snapshots)")
-    case: str = described("box", "case name written to the outputs")
-
-    def __post_init__(self):
-        for key in ("dx", "rho_f", "nu", "kn", "duration", "sample_every"):
-            if not getattr(self, key) > 0:
-                raise ValueError(f"key {key!r} must be > 0 (got {getattr(self, key)})")
-        for key in ("nx", "ny"):
-            if getattr(self, key) < 2:
-                raise ValueError(f"key {key!r} must be >= 2 nodes (got {getattr(self, key)})")
-        if self.y not in ("periodic", "walls"):
-            raise ValueError(f"key 'y' = {self.y!r} must be 'periodic' or 'walls'")
-        if self.y == "periodic" and (self.wall_velocity_bottom or self.wall_velocity_top):
-            raise ValueError("keys 'wall_velocity_*' need y: walls")
-        for key in ("body_force", "gravity"):
-            if len(getattr(self, key)) != 2:
-                raise ValueError(f"key {key!r} must be two numbers (x, y)")
-        if self.gap_lu < GAP_MIN_LU:
-            raise ValueError(f"key 'gap_lu' = {self.gap_lu} leaves no fluid node between touching "
-                             f"grains; use gap_lu >= sqrt(2)/2 = {GAP_MIN_LU:.4f} (default 1)")
-        if self.snapshot_every is not None and not self.snapshot_every > 0:
-            raise ValueError("key 'snapshot_every' must be > 0 (or null)")
-        grains = tuple(g if isinstance(g, Grain) else from_mapping(Grain, g, f"grains[{k}].")
-                       for k, g in enumerate(self.grains))
-        object.__setattr__(self, "grains", grains)
-        if not self.fluid and not grains:
-            raise ValueError("nothing to simulate: set fluid: true or list grains")
-        if self.fluid and self.tau is None and self.u_max is None:
-            raise ValueError("give key 'tau' (lattice units) or key 'u_max' (SI) for the fluid")
-        if grains and not any(g.motion == "free" for g in grains):
-            raise ValueError("key 'grains': at least one grain must be free: the DEM step is set "
-                             "by the lightest free grain and the DEM refuses a system without one "
-                             "(simulator.dem.integrate); for flow past fixed grains, add a free "
-                             "grain away from them")
-        self._check_geometry(grains)
-
-    def _check_geometry(self, grains):
-        length, height = self.nx * self.dx, self.ny * self.dx
-        for k, g in enumerate(grains):
-            if not 0 <= g.x < length:
-                raise ValueError(f"key 'grains[{k}].x' = {g.x} lies outside [0, nx dx = {length})")
-            if not 0 <= g.y <= height:
-                raise ValueError(f"key 'grains[{k}].y' = {g.y} lies outside [0, ny dx = {height}]")
-            if self.y == "walls" and not g.radius <= g.y <= height - g.radius:
-                raise ValueError(f"grains[{k}] overlaps a wall (y = {g.y}, radius {g.radius}, box "
-                                 f"height {height}); move it to radius <= y <= {height - g.radius}")
-        for i in range(len(grains)):
-            for j in range(i + 1, len(grains)):
-                a, b = grains[i], grains[j]
-                dx = (b.x - a.x) - length * round((b.x - a.x) / length)
-                if math.hypot(dx, b.y - a.y) < a.radius + b.radius:
-                    raise ValueError(f"grains[{i}] and grains[{j}] overlap; move them at least "
-                                     f"{a.radius + b.radius} m apart (centre to centre)")
-
 
 # --------------------------------------------------------------------------- building
 def speeds(cfg: Config) -> tuple[float, float]:
@@ -225,7 +121,7 @@ def law(cfg: Config):
 class Built:
     """What :func:`build` composed: a stepper over one of three states, and its numbers."""
 
-    kind: str  # "fluid", "grains" or "coupled"
+    kind: str  # "fluid", "grains", "fixed" or "coupled"
     model: object
     state: object
     dt_si: float
@@ -247,11 +143,17 @@ def build(cfg: Config) -> Built:
         if not cfg.grains:
             return Built("fluid", fluid, state, u.dt_si, lat)
         hydrodynamic_radius(np.array([gr.radius for gr in cfg.grains]) / u.dx_si, cfg.gap_lu)
+        if all(gr.motion == "fixed" for gr in cfg.grains):
+            bed = fixed.FixedBed.build(
+                fluid, cfg.ny, cfg.nx, [[gr.x / u.dx_si, gr.y / u.dx_si] for gr in cfg.grains],
+                [gr.radius / u.dx_si for gr in cfg.grains], gap_lu=cfg.gap_lu,
+                interpolated=is_interpolated(cfg.boundary))
+            return Built("fixed", bed, state, u.dt_si, lat)
         p = particles(cfg)
         weight = (p.mass - cfg.rho_f * np.pi * p.radius**2)[:, None] * np.asarray(cfg.gravity)
         c, s = coupled.build(fluid, state, u, p, law(cfg), gap_lu=cfg.gap_lu,
                              virtual_mass=cfg.virtual_mass, average=cfg.average,
-                             grain_force_si=weight)
+                             grain_force_si=weight, boundary=cfg.boundary)
         return Built("coupled", c, s, u.dt_si, lat)
     p = particles(cfg)
     p.ext_force[:] = p.mass[:, None] * np.asarray(cfg.gravity)
@@ -272,19 +174,38 @@ def hydrodynamic_si(c: coupled.Coupling, s: coupled.CoupledState):
     return c.units.force_si(held[:, :2]), coupled.torque_si(c.units, held[:, 2])
 
 
+def _mapping(b: Built):
+    """The grains' lattice view of a scene with grains in the fluid (None without)."""
+    return {"coupled": lambda: b.state.grains.mapping,
+            "fixed": lambda: b.model.grains.mapping}.get(b.kind, lambda: None)()
+
+
 def fluid_fields(b: Built):
     """(ux, uy [m s-1], rho [kg m-3]) on the lattice (y, x); NaN velocity on solid nodes."""
-    fluid, state = (b.model.fluid, b.state.fluid) if b.kind == "coupled" else (b.model, b.state)
+    fluid = b.model if b.kind == "fluid" else b.model.fluid
+    state = b.state.fluid if b.kind == "coupled" else b.state
     fi = state.interior()
     force = fluid.force_lu
     # stored post-collision: j* = j + F, so the Guo velocity (j + F/2)/rho is (j* - F/2)/rho
     ux, uy = fields.velocity(fi, force=(-force[0], -force[1]))
     rho = fields.density(fi)
-    if b.kind == "coupled":
-        solid = ~b.state.grains.mapping.fluid_mask()
+    mapping = _mapping(b)
+    if mapping is not None:
+        solid = ~mapping.fluid_mask()
         ux, uy = np.where(solid, np.nan, ux), np.where(solid, np.nan, uy)
     u = b.lattice.units
     return u.velocity_si(ux), u.velocity_si(uy), u.density_si(rho)
+
+
+def _fixed_rows(cfg: Config, b: Built):
+    """The rows of :func:`_grain_rows` for grains at rest: the force of the last step, SI."""
+    f_lu, t_lu = hydrodynamic_forces(b.model.grains)
+    u = b.lattice.units
+    f, t = u.force_si(f_lu), coupled.torque_si(u, t_lu)
+    zero = np.zeros(len(cfg.grains))
+    return dict(force_x=f[:, 0], force_y=f[:, 1], torque=t, contact_force_x=zero,
+                contact_force_y=zero, vx=zero, vy=zero, omega=zero,
+                x=np.array([g.x for g in cfg.grains]), y=np.array([g.y for g in cfg.grains]))
 
 
 def _grain_rows(b: Built):
@@ -314,6 +235,13 @@ GRAIN_VARIABLES = {
 }
 
 
+def measures_permeability(cfg: Config) -> bool:
+    """A fixed bed in a periodic box driven along x alone: Darcy's k = nu U / g_x is then what
+    the superficial velocity measures (walls or moving grains would add their own drag)."""
+    return (bool(cfg.grains) and all(g.motion == "fixed" for g in cfg.grains) and cfg.fluid
+            and cfg.y == "periodic" and cfg.body_force[0] != 0 and cfg.body_force[1] == 0)
+
+
 def _check_walls(cfg: Config, b: Built, step: int) -> None:
     if cfg.y != "walls" or b.kind != "coupled":
         return
@@ -327,6 +255,8 @@ def _check_walls(cfg: Config, b: Built, step: int) -> None:
 
 
 def _advance(b: Built, n: int) -> Built:
+    if b.kind == "fixed":
+        return dataclasses.replace(b, state=fixed.advance(b.model, b.state, n))
     if b.kind == "coupled":
         return dataclasses.replace(b, state=coupled.advance(b.model, b.state, n))
     if b.kind == "fluid":
@@ -349,10 +279,11 @@ def run(cfg: Config, out_dir: str | Path, progress=to_stderr) -> dict:
         _check_walls(cfg, b, (k + 1) * per)
         times.append((k + 1) * per * b.dt_si)
         if cfg.grains:
-            rows.append(_grain_rows(b))
+            rows.append(_fixed_rows(cfg, b) if b.kind == "fixed" else _grain_rows(b))
         if cfg.fluid:
             ux, uy, rho = fluid_fields(b)
-            fluid_rows.append((np.nanmean(ux), np.nanmean(uy), np.nanmax(np.hypot(ux, uy))))
+            fluid_rows.append((np.nanmean(ux), np.nanmean(uy), np.nanmax(np.hypot(ux, uy)),
+                               np.nansum(ux) / ux.size))
             if snap_every and (k + 1) % snap_every == 0:
                 snaps.append((ux, uy, rho))
                 snap_times.append(times[-1])
@@ -375,6 +306,14 @@ def run(cfg: Config, out_dir: str | Path, progress=to_stderr) -> dict:
         ds["fluid_ux_mean"] = io.variable(("time",), f[:, 0], "m s-1", "mean fluid velocity, x")
         ds["fluid_uy_mean"] = io.variable(("time",), f[:, 1], "m s-1", "mean fluid velocity, y")
         ds["fluid_speed_max"] = io.variable(("time",), f[:, 2], "m s-1", "largest fluid speed")
+        ds["fluid_ux_superficial"] = io.variable(
+            ("time",), f[:, 3], "m s-1", "superficial fluid velocity, x (fluid flux over the "
+            "whole box area, solid nodes counted as zero)")
+        if measures_permeability(cfg):
+            ds["permeability"] = io.variable(
+                ("time",), cfg.nu * f[:, 3] / cfg.body_force[0], "m2",
+                "permeability k = nu U / g_x of the fixed grains (Darcy; U the superficial "
+                "velocity)")
     io.write_netcdf(ds, out_dir / "timeseries.nc", h)
     if snaps:
         y = (np.arange(cfg.ny) + 0.5) * cfg.dx
@@ -416,10 +355,12 @@ def check(cfg: Config) -> str:
         lines.append(f"lattice: {cfg.nx} x {cfg.ny} nodes, dx = {cfg.dx:.4g} m, dt = "
                      f"{lat.units.dt_si:.4g} s, tau = {lat.tau:.4f}, Mach(u_max) = {lat.mach:.4f}")
         lines.append("margins: " + ", ".join(f"{k} = {v:.4g}" for k, v in lat.margins.items()))
-        cost_s += cost.lattice_seconds(cfg.nx * cfg.ny, steps, coupled=b.kind == "coupled")
-    if b.kind == "coupled":
-        m = b.state.grains.mapping
-        lines.append(f"grains on the lattice: gap {m.gap_lu:g} node(s), solid nodes "
+        # a fixed bed's step is the coupled one without DEM and move: the coupled rate bounds it
+        cost_s += cost.lattice_seconds(cfg.nx * cfg.ny, steps,
+                                       coupled=b.kind in ("coupled", "fixed"))
+    if b.kind in ("coupled", "fixed"):
+        m = _mapping(b)
+        lines.append(f"grains on the lattice: {cfg.boundary}, gap {m.gap_lu:g} node(s), solid nodes "
                      f"{m.solid_start[-1]}, boundary links {m.link_start[-1]}, conflicts "
                      f"{m.conflicts}")
         for g in range(min(m.n_grains, 10)):
@@ -427,6 +368,10 @@ def check(cfg: Config) -> str:
                          f"{m.r_h[g]:.3g} lu, {m.solid_start[g + 1] - m.solid_start[g]} solid "
                          f"nodes, {m.link_start[g + 1] - m.link_start[g]} links, "
                          f"{cfg.grains[g].motion}")
+    if b.kind == "fixed":
+        lines.append("DEM: none (every grain fixed)" + (
+            "; permeability k = nu U / g_x written" if measures_permeability(cfg) else ""))
+    elif b.kind == "coupled":
         t_c = integrate.contact_time(b.state.dem.particles, b.state.dem.law)
         lines.append(f"DEM: {b.model.n_sub} sub-steps of {b.state.dem.dt_si:.4g} s per lattice "
                      f"step (t_c = {t_c:.4g} s)")

@@ -27,11 +27,12 @@ import time
 
 import numpy as np
 
-from simulator.coupling.exchange import MovingGrains, hydrodynamic_forces
 from simulator.lbm import fields
 from simulator.lbm.boundaries import make_boundaries
 from simulator.lbm.collision import Relaxation
-from simulator.lbm.solver import Fluid, FluidState, advance, pre_collision, step
+from simulator.lbm.solver import Fluid, FluidState, advance, pre_collision
+from simulator.studies import square_array
+from simulator.studies.square_array import sangani_acrivos
 
 #: resolutions per benchmark (nodes per wavelength, per channel width, per disk diameter)
 LEVELS = {"taylor_green": (16, 32, 64, 128, 256), "poiseuille": (8, 16, 32, 64),
@@ -88,34 +89,17 @@ def poiseuille(n: int, tau: float = 0.8, u_max: float = 0.01) -> float:
     return poiseuille_errors(n, Relaxation.mrt(tau), u_max)[0]
 
 
-def sangani_acrivos(c: float) -> float:
-    """Drag coefficient F / (mu U) of a square array of cylinders at solid fraction c."""
-    return 4 * np.pi / (-0.5 * np.log(c) - 0.738 + c - 0.887 * c**2 + 2.039 * c**3)
-
-
-def steady_drag(d: int, tau: float = 1.0):
-    """(drag (2,), body force g N_fluid, mu U, c) of a fixed disk (d nodes) centred in a 4d
-    periodic box under a body force, in steady state (lattice units; U the superficial
-    velocity, c the solid fraction of the hydrodynamic disk)."""
+def steady_drag(d: int, tau: float = 1.0, boundary: str = "bounce_back"):
+    """(drag (2,), body force g N_fluid, mu U, c) of a fixed disk (d nodes, gap one node)
+    centred in a 4d periodic box under a body force, in steady state (lattice units; U the
+    superficial velocity, c the solid fraction of the hydrodynamic disk): 10 relaxation times
+    of :func:`simulator.studies.square_array.steady_flow` (a transient of e^-10 ~ 5e-5 of the
+    drag)."""
     L = 4 * d
-    grains = MovingGrains.build([[L / 2, L / 2]], [d / 2], L, L, gap_lu=1.0,
-                                galilean_invariant=False)
-    rel = Relaxation.mrt(tau)
-    nu = rel.nu_lu
-    g = 1e-6 * (8 / d) ** 2  # U ~ 1e-3: Stokes regime (Re ~ 0.01), low Mach
-    fluid = Fluid(rel, boundaries=make_boundaries() + (grains,), force_lu=(g, 0.0))
-    state = FluidState.uniform(L, L)
-    c = np.pi * grains.mapping.r_h[0] ** 2 / L**2
-    # the mean flow relaxes as exp(-t / t_r), t_r = L^2 / (K nu) with K the drag coefficient;
-    # 10 t_r leaves a transient of e^-10 ~ 5e-5 of the drag
-    t_r = L**2 / (sangani_acrivos(c) * nu)
-    for _ in range(int(10 * t_r)):
-        state = step(fluid, state)
-    force = hydrodynamic_forces(grains)[0][0]
-    ux, _ = fields.velocity(pre_collision(fluid, state), fluid.force_lu)
-    mask = grains.mapping.fluid_mask()
-    u_sup = ux[mask].sum() / L**2
-    return force, g * mask.sum(), nu * u_sup, c
+    r_h = d / 2 - 1.0
+    flow = square_array.steady_flow(L, (L / 2, L / 2), r_h, boundary, tau,
+                                    g=1e-6 * (8 / d) ** 2, relax_times=10.0, start_steps=0)
+    return flow["drag"], flow["body"], flow["mu_u"], np.pi * r_h**2 / L**2
 
 
 def drag(d: int, tau: float = 1.0) -> float:

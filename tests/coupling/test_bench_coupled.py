@@ -3,15 +3,20 @@ import json
 import subprocess
 import sys
 
+import pytest
 
-def test_bench_coupled_prints_json_with_the_documented_keys():
+
+@pytest.mark.parametrize("boundary", ["bounce_back", "interpolated"])
+def test_bench_coupled_prints_json_with_the_documented_keys(boundary):
     out = subprocess.run([sys.executable, "-m", "simulator", "bench", "coupled", "--nx", "64",
-                          "--ny", "64", "--reps", "5", "--steps", "2", "--json"],
+                          "--ny", "64", "--reps", "5", "--steps", "2", "--boundary", boundary,
+                          "--json"],
                          check=True, capture_output=True, text=True, timeout=300).stdout
     result = json.loads(out.strip().splitlines()[-1])
     for key in ("coupled_mlups", "fluid_mlups", "ratio", "n_sub", "grains", "phi_box", "path",
-                "parts_ms", "fluid_step_ms", "d_over_dx"):
+                "parts_ms", "fluid_step_ms", "d_over_dx", "boundary"):
         assert key in result
+    assert result["boundary"] == boundary
     assert result["grains"] > 20 and 0.6 < result["phi_box"] < 0.85 and result["n_sub"] >= 1
     assert result["ratio"] == result["coupled_mlups"] / result["fluid_mlups"] > 0
     # every part of the fused step is timed, each took time

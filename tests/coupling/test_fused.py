@@ -36,14 +36,18 @@ def fluid_nodes(s):
     return fi[:, s.grains.mapping.fluid_mask()]
 
 
-@pytest.mark.parametrize("average,walls", [(True, (0.0, 0.0)), (False, (0.0, 0.0)),
-                                           (True, (0.02, -0.03))])
-def test_fused_step_gives_the_link_path_fluid_forces_and_torques_to_round_off(average, walls):
+@pytest.mark.parametrize("average,walls,boundary", [
+    (True, (0.0, 0.0), "bounce_back"), (False, (0.0, 0.0), "bounce_back"),
+    (True, (0.02, -0.03), "bounce_back"), (True, (0.02, -0.03), "interpolated")])
+def test_fused_step_gives_the_link_path_fluid_forces_and_torques_to_round_off(average, walls,
+                                                                               boundary):
     """100 steps with grains crossing the x edge, touching and rotating (walls at rest or
     sliding, as in the shear cell): the owner map, the fluid on every fluid node, the exchanged
     force and torque and the grain positions of the fused step equal those of the link-list
-    path to round-off (<= 1e-12 of their scale; the sums run in another order)."""
-    (c0, s0), (c1, s1) = pair(walls, average=average)
+    path to round-off (<= 1e-12 of their scale; the sums run in another order), with either
+    grain boundary (the interpolated one reads a second fluid node per link, across the x edge
+    too, and falls back to the halfway rule next to a wall or another grain)."""
+    (c0, s0), (c1, s1) = pair(walls, average=average, boundary=boundary)
     assert not s1.grains.mapping.links and s0.grains.mapping.links
     crossed = set()
     contacts = 0.0

@@ -42,8 +42,11 @@ def write(tmp_path, **changes):
     (dict(gap_lu=0.5), "gap_lu"),
     (dict(tau=None, u_max=None), "tau"),
     (dict(fluid=False, grains=[]), "nothing to simulate"),
-    (dict(grains=[dict(x=1e-3, y=2e-3, radius=5e-4, density=2e3, motion="fixed")]),
-     "at least one grain must be free"),
+    (dict(grains=[dict(x=1e-3, y=2e-3, radius=5e-4, density=2e3, motion="prescribed")]),
+     "prescribed grains need at least one free grain"),
+    (dict(fluid=False, grains=[dict(x=1e-3, y=2e-3, radius=5e-4, density=2e3, motion="fixed")]),
+     "nothing would move"),
+    (dict(boundary="curved"), "boundary"),
     (dict(y="periodic", wall_velocity_top=0.1), "wall_velocity"),
 ])
 def test_bad_input_is_refused_naming_the_key(changes, key):
@@ -146,3 +149,40 @@ def test_cli_check_and_run(tmp_path):
 def test_the_scene_is_registered(tmp_path):
     scene, cfg = load_scene(write(tmp_path))
     assert scene is box.SCENE and isinstance(cfg, box.Config) and len(cfg.grains) == 2
+
+
+def test_fixed_grains_alone_are_the_fluid_past_them_and_measure_the_permeability(tmp_path):
+    """One fixed disk in a periodic box under a body force along x (a square array at solid
+    fraction c = 0.1, hydrodynamic diameter ~7.9 nodes, interpolated boundary): no DEM is built,
+    the drag balances the body force on the fluid, and the permeability k = nu U / g_x tends to
+    the square array's L^2 / K, K = F / (mu U) of Sangani & Acrivos (1982; k from their F = G L^2
+    and Darcy's U = k G / mu). Tolerance 3 %: the interpolated boundary was measured within
+    1.2 % of K at this resolution (docs/records/square-array.md), and k = nu U / g counts the
+    body force on the fluid nodes, which cover the fluid area to about one node per 30 here."""
+    from simulator.studies.square_array import sangani_acrivos
+    L, dx, nu, c = 22, 1e-4, 1e-6, 0.1
+    r_h = L * np.sqrt(c / np.pi)  # in nodes: c exactly
+    dt = 0.5 * dx**2 / (3 * nu)  # tau = 1
+    g_lu = 1e-3 * sangani_acrivos(c) * (1 / 6) * (1 - c) / L**2  # U ~ 1e-3: Stokes, low Mach
+    scene = dict(nx=L, ny=L, dx=dx, y="periodic", nu=nu, tau=1.0, u_max=1e-3 * dx / dt,
+                 body_force=[g_lu * dx / dt**2, 0.0], boundary="interpolated",
+                 duration=6000 * dt, sample_every=1000 * dt,
+                 grains=[dict(x=L / 2 * dx, y=L / 2 * dx, radius=(r_h + 1.0) * dx,
+                              density=2000.0, motion="fixed")])
+    cfg = from_mapping(box.Config, scene)
+    built = box.build(cfg)
+    assert built.kind == "fixed"  # the DEM left out
+    assert "DEM: none" in box.check(cfg) and "interpolated" in box.check(cfg)
+    record = box.run(cfg, tmp_path, progress=silent)
+    assert record["composition"] == "fixed"
+    ds = xr.open_dataset(tmp_path / "timeseries.nc")
+    assert ds.permeability.attrs["units"] == "m2"
+    k = float(ds.permeability.values[-1])
+    k_ref = (L * dx) ** 2 / sangani_acrivos(c)
+    print(f"k = {k:.5e} m2, L^2/K(Sangani-Acrivos) = {k_ref:.5e} m2")
+    assert abs(k / k_ref - 1) < 0.03
+    # steady state: the drag balances the body force on the fluid (rho g per fluid node area)
+    n_fluid = np.isfinite(box.fluid_fields(box.build(cfg))[0]).sum()
+    body = 1000.0 * scene["body_force"][0] * n_fluid * dx**2
+    assert float(ds.force_x.values[-1, 0]) == pytest.approx(body, rel=1e-4)
+    assert float(ds.vx.values[-1, 0]) == 0.0 and float(ds.x.values[-1, 0]) == L / 2 * dx

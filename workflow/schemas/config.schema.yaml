@@ -100,6 +100,14 @@ properties:
         description: 'virtual-mass coefficient C_V of the explicit coupling (simulator.coupling.light):
           adds C_V rho_f pi r_h^2 to both sides of each free grain''s equation of motion, for grains lighter
           than the explicit coupling''s bound; 0: off'
+      boundary:
+        type: string
+        enum:
+        - bounce_back
+        - interpolated
+        default: bounce_back
+        description: 'grain boundary of the fluid: bounce_back (halfway rule, the disk as a staircase
+          of nodes) or interpolated (Bouzidi et al. 2001 on the exact circle of radius r_h)'
   run:
     type: object
     default: {}

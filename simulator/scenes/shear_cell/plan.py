@@ -204,7 +204,8 @@ def build(case: Case, progress=None) -> Cell:
     rates = Relaxation.mrt(lat.tau, s_e=res.bulk_rate, s_eps=res.bulk_rate)
     fluid = Fluid(rates, make_boundaries("walls"))
     c, s = coupled.build(fluid, FluidState.uniform(ny, nx), lat.units, dem.particles, law,
-                         gap_lu=res.gap_lu, wall=dem.wall, virtual_mass=res.virtual_mass)
+                         gap_lu=res.gap_lu, wall=dem.wall, virtual_mass=res.virtual_mass,
+                         boundary=res.boundary.value)
     drive = CouetteDrive(ph.gamma_dot, height, run.ramp_strain, floor + 0.5 * column, floor)
     steps_per_sample = max(1, int(round(run.sample_strain / (ph.gamma_dot * lat.units.dt_si))))
     planned = max(1, int(math.ceil(run.planned_strain / run.sample_strain)))

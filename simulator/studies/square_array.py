@@ -1,0 +1,125 @@
+"""Drag of a square array of disks with either grain boundary (issue 26's validation).
+
+One fixed disk of hydrodynamic radius r_h in a periodic L x L box under a body force g on the
+fluid (Stokes regime): the flow through a square array of cylinders at solid fraction
+c = pi r_h^2 / L^2. In steady state the drag F balances the force on the fluid nodes, and the
+drag coefficient
+
+    K = F / (mu U) / (1 - c),     U the superficial velocity (cell average),
+
+is compared with the dilute expansion of Sangani & Acrivos (1982, Int. J. Multiphase Flow 8,
+193; extending Hasimoto 1959; :func:`sangani_acrivos`). Their F is driven by a mean pressure
+gradient G and includes the form force G pi r_h^2 (F = G L^2); a body force on the fluid alone
+gives the same flow with F_body = G L^2 (1 - c), hence the 1/(1 - c).
+
+The expansion is truncated at c^3, and its denominator shrinks as c grows: it is used as the
+reference up to :data:`REFERENCE_MAX_C` only. Above that the interpolated boundary converges to
+a value the expansion misses (measured: +13.8 % above it at c = 0.3 with d_h = 48, changing by
+< 0.2 % from d_h = 32; docs/records/square-array.md), so a comparison with it there would
+measure the expansion, not the boundary.
+
+Each case is run at several placements of the disk on the lattice (:data:`PLACEMENTS`, offsets
+of the centre in nodes): a staircase disk changes shape as it moves by a fraction of a node, an
+interpolated one should not.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from simulator.coupling import fixed
+from simulator.coupling.boundary import is_interpolated
+from simulator.coupling.exchange import hydrodynamic_forces
+from simulator.lbm import fields
+from simulator.lbm.boundaries import make_boundaries
+from simulator.lbm.collision import Relaxation
+from simulator.lbm.solver import Fluid, FluidState
+
+#: solid fractions up to which the truncated expansion serves as the reference (see above)
+REFERENCE_MAX_C = 0.2
+#: offsets of the disk's centre from the box centre [nodes]: on the lattice's symmetry point,
+#: and two generic placements
+PLACEMENTS = ((0.0, 0.0), (0.25, 0.1), (0.5, 0.37))
+#: contact minus hydrodynamic radius of the mapped disk [nodes]: any value gives the same
+#: hydrodynamic disk, one node is the box scene's default
+GAP_LU = 1.0
+
+
+def sangani_acrivos(c: float) -> float:
+    """Drag coefficient F / (mu U) of a square array of cylinders at solid fraction c (Sangani &
+    Acrivos 1982, the expansion to c^3)."""
+    return 4 * np.pi / (-0.5 * np.log(c) - 0.738 + c - 0.887 * c**2 + 2.039 * c**3)
+
+
+def box_side(d_h: float, c: float) -> int:
+    """The whole number of nodes L closest to the side of the cell of a disk of diameter d_h at
+    solid fraction c (the disk is then resized to give c exactly: :func:`drag_coefficient`)."""
+    return max(3, int(round(d_h / 2 * math.sqrt(math.pi / c))))
+
+
+def steady_flow(L: int, centre, r_h: float, boundary: str = "bounce_back", tau: float = 1.0,
+                g: float | None = None, relax_times: float = 30.0,
+                start_steps: int = 2000) -> dict:
+    """Steady body-force flow past one fixed disk (hydrodynamic radius ``r_h``, ``centre`` in
+    nodes) in a periodic ``L`` x ``L`` box (lattice units): drag (2,), the force g N_fluid on
+    the fluid nodes, mu U (U the superficial velocity), the fluid's relative mass change, the
+    steps run.
+
+    The mean flow relaxes as exp(-t / t_r), t_r = L^2 / (K nu) with K ~ the expansion's value;
+    ``relax_times`` t_r (plus ``start_steps`` for the viscous start) leaves a transient far below
+    the boundary errors measured (the drag balances the body force to < 1e-9 at 30)."""
+    rel = Relaxation.mrt(tau)
+    nu = rel.nu_lu
+    c = math.pi * r_h**2 / L**2
+    k_estimate = sangani_acrivos(min(c, REFERENCE_MAX_C))
+    if g is None:  # U ~ 1e-3 at d_h = 8 and less above: Stokes regime (Re ~ 0.01), low Mach
+        g = 1e-3 * k_estimate * nu * (1 - c) / L**2
+    bed = fixed.FixedBed.build(Fluid(rel, boundaries=make_boundaries(), force_lu=(g, 0.0)), L, L,
+                               [list(centre)], [r_h + GAP_LU], gap_lu=GAP_LU,
+                               interpolated=is_interpolated(boundary))
+    state = FluidState.uniform(L, L)
+    mask = bed.grains.mapping.fluid_mask()
+    mass_0 = state.interior().sum(axis=0)[mask].sum()
+    steps = int(relax_times * L**2 / (k_estimate * nu)) + start_steps
+    state = fixed.advance(bed, state, steps, check_every=max(steps // 10, 1))
+    force = hydrodynamic_forces(bed.grains)[0][0]
+    fi = state.interior()
+    # stored post-collision: j* = j + F, so the Guo velocity (j + F/2)/rho is (j* - F/2)/rho
+    ux, _ = fields.velocity(fi, force=(-g, 0.0))
+    mass = fi.sum(axis=0)[mask].sum()
+    return dict(drag=force, body=g * mask.sum(), mu_u=nu * ux[mask].sum() / L**2,
+                mass_change=float(mass / mass_0 - 1), steps=steps)
+
+
+def drag_coefficient(d_h: float, c: float, placement=(0.0, 0.0), boundary: str = "bounce_back",
+                     tau: float = 1.0) -> dict:
+    """K = F / (mu U) / (1 - c) of the square array at solid fraction ``c`` exactly, the disk's
+    diameter as close to ``d_h`` nodes as a whole box side allows, its centre offset by
+    ``placement`` from the box centre. Also the reference (NaN above :data:`REFERENCE_MAX_C`),
+    the relative error, the force balance and the mass change."""
+    L = box_side(d_h, c)
+    r_h = L * math.sqrt(c / math.pi)
+    flow = steady_flow(L, (L / 2 + placement[0], L / 2 + placement[1]), r_h, boundary, tau)
+    k = float(flow["drag"][0] / flow["mu_u"] / (1 - c))
+    ref = sangani_acrivos(c) if c <= REFERENCE_MAX_C else float("nan")
+    return dict(boundary=boundary, c=float(c), d_h=2 * r_h, L=L, placement=tuple(placement),
+                K=k, K_reference=ref, error=k / ref - 1,
+                balance=float(flow["drag"][0] / flow["body"] - 1),
+                mass_change=flow["mass_change"], steps=flow["steps"])
+
+
+def placement_summary(rows: list[dict]) -> dict:
+    """Over the placements of one (boundary, c, d_h): the mean K and error, and the spread of
+    K (largest minus smallest, relative to the mean)."""
+    ks = np.array([r["K"] for r in rows])
+    errors = np.array([r["error"] for r in rows])
+    return dict(boundary=rows[0]["boundary"], c=rows[0]["c"], d_h=rows[0]["d_h"],
+                K_mean=float(ks.mean()), error_mean=float(errors.mean()),
+                spread=float(np.ptp(ks) / ks.mean()), placements=len(rows))
+
+
+def observed_order(d_h, errors) -> float:
+    """Slope of log|error| against log(1/d_h) by least squares."""
+    return float(-np.polyfit(np.log(np.asarray(d_h, float)),
+                             np.log(np.abs(np.asarray(errors, float))), 1)[0])
