@@ -24,18 +24,22 @@ def mass_excess(s):
     return fi.sum(axis=0)[mask].sum() - mask.sum() - s.grains.mass_lu.sum()
 
 
-@pytest.mark.parametrize("moving", ["prescribed", "free"])
-def test_disk_translating_across_the_lattice_causes_no_mass_drift(moving):
+@pytest.mark.parametrize("moving,boundary", [("prescribed", "bounce_back"),
+                                             ("free", "bounce_back"),
+                                             ("prescribed", "interpolated")])
+def test_disk_translating_across_the_lattice_causes_no_mass_drift(moving, boundary):
     """A disk crossing a walled channel, at a prescribed velocity (a glued grain moving at
     constant speed) or free (thrown, braked by the fluid), covers and uncovers ~1000 nodes.
     The refill and the mass-defect correction keep the fluid mass at M(0) + rho_0 (N_fluid(t) -
     N_fluid(0)) plus the link mass in transit (~0.02 here, bounded), to round-off (sums of ~1000
     terms of order 1: 1e-11); the plain refill drifts by ~1e-6 per step in mean density
-    (test_refill.py), i.e. 1e-3 per 1000 fluid nodes per step: this test would see it."""
+    (test_refill.py), i.e. 1e-3 per 1000 fluid nodes per step: this test would see it. The
+    interpolated boundary does not conserve mass through its links even at rest; the same
+    correction returns that too (its link mass is part of the defect)."""
     # The DEM needs one free grain to set its step: a second disk rests out of the way.
     kind = [BOTTOM if moving == "prescribed" else FREE, FREE]
     c, s = box([[10.2, 12.3], [36.0, 12.0]], [6.0, 5.0], 3.0, ny=24, nx=48, y="walls",
-               kind=kind, vel_lu=[[0.03, 0.004], [0.0, 0.0]])
+               kind=kind, vel_lu=[[0.03, 0.004], [0.0, 0.0]], boundary=boundary)
     dev = []
     s = cs.advance(c, s, 2000, on_step=lambda s: dev.append(mass_excess(s)))
     travelled = (s.dem.particles.pos[0, 0] / c.units.dx_si - 10.2) % 48

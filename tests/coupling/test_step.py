@@ -30,15 +30,19 @@ def test_unit_helpers_are_consistent_with_units_py():
     assert cs.torque_si(UNITS, 2.0) == pytest.approx(UNITS.force_si(2.0) * UNITS.dx_si)
 
 
-@pytest.mark.parametrize("average", [True, False])
-def test_free_grains_and_fluid_conserve_momentum_through_collisions(average):
+@pytest.mark.parametrize("average,boundary", [(True, "bounce_back"), (False, "bounce_back"),
+                                              (True, "interpolated")])
+def test_free_grains_and_fluid_conserve_momentum_through_collisions(average, boundary):
     """Three free grains (rho_s/rho_f = 3) thrown at each other in a periodic box at rest: they
     collide (DEM sub-steps, one fluid node kept between them) and are braked by the fluid.
     Classical exchange + covering impulses is exactly what the fluid loses, pair forces cancel
     pair by pair, and the force still in transit is counted (see momentum_lu): the total must
-    hold to round-off, ~1e-13 of P0 after sums of ~1e4 terms of order 1."""
+    hold to round-off, ~1e-13 of P0 after sums of ~1e4 terms of order 1. The interpolated
+    boundary writes other values into the links, but the classical exchange is still what the
+    fluid loses through them (simulator.coupling.exchange._bounce): the same bound holds."""
     c, s = box([[13.3, 24.2], [24.2, 24.9], [19.4, 12.0]], [5.0, 5.5, 5.0], 3.0, ny=48, nx=48,
-               vel_lu=[[0.04, 0.0], [-0.03, 0.0], [0.0, 0.03]], average=average)
+               vel_lu=[[0.04, 0.0], [-0.03, 0.0], [0.0, 0.03]], average=average,
+               boundary=boundary)
     p0 = cs.momentum_lu(c, s)
     contacts = []
     s = cs.advance(c, s, 600, on_step=lambda s: contacts.append(
