@@ -16,6 +16,8 @@ compiles the kernels (so the wall time is the run's, not Numba's):
   F / (mu U) / (1 - c) from the Sangani & Acrivos (1982) value for the hydrodynamic radius used
   (see tests/coupling/test_drag.py). Staircase bounce-back is first order in dx for a curved
   wall, but the error also oscillates with how the circle meets the lattice.
+- ``drag_interpolated``: the same with the interpolated bounce-back on the exact circle
+  (:mod:`simulator.coupling.exchange`), second order (tests/studies/test_square_array.py).
 
 The observed order is the slope of log(error) against log(1/N) by least squares over the
 levels (NaN where the error sits at round-off).
@@ -24,6 +26,7 @@ from __future__ import annotations
 
 import math
 import time
+from functools import partial
 
 import numpy as np
 
@@ -36,7 +39,7 @@ from simulator.studies.square_array import sangani_acrivos
 
 #: resolutions per benchmark (nodes per wavelength, per channel width, per disk diameter)
 LEVELS = {"taylor_green": (16, 32, 64, 128, 256), "poiseuille": (8, 16, 32, 64),
-          "drag": (8, 16, 32)}
+          "drag": (8, 16, 32), "drag_interpolated": (8, 16, 32)}
 #: below this the error is round-off and carries no order
 ROUND_OFF = 1e-10
 
@@ -102,14 +105,15 @@ def steady_drag(d: int, tau: float = 1.0, boundary: str = "bounce_back"):
     return flow["drag"], flow["body"], flow["mu_u"], np.pi * r_h**2 / L**2
 
 
-def drag(d: int, tau: float = 1.0) -> float:
+def drag(d: int, tau: float = 1.0, boundary: str = "bounce_back") -> float:
     """Relative error of the drag coefficient F / (mu U) / (1 - c) of :func:`steady_drag`
-    against Sangani & Acrivos."""
-    force, _, mu_u, c = steady_drag(d, tau)
+    against Sangani & Acrivos, with the grain ``boundary``."""
+    force, _, mu_u, c = steady_drag(d, tau, boundary)
     return float(abs(force[0] / mu_u / (1 - c) / sangani_acrivos(c) - 1))
 
 
-BENCHMARKS = {"taylor_green": taylor_green, "poiseuille": poiseuille, "drag": drag}
+BENCHMARKS = {"taylor_green": taylor_green, "poiseuille": poiseuille, "drag": drag,
+              "drag_interpolated": partial(drag, boundary="interpolated")}
 
 
 def observed_order(levels, errors) -> float:
