@@ -64,7 +64,7 @@ def add_arguments(p):
                    help="grain diameter in nodes (the lattice is scaled from --nx, --ny at 8)")
     p.add_argument("--boundary", choices=BOUNDARIES, default="bounce_back",
                    help="grains' boundary in the fluid: halfway bounce-back (default) or "
-                        "interpolated (Bouzidi et al. 2001 on the exact circle)")
+                        "interpolated (linear interpolation to the exact circle)")
     p.add_argument("--path", choices=("fused", "link"), default="fused",
                    help="grain boundary: found from the owner map in the fused step (default) "
                         "or the link-list reference (same results to round-off)")

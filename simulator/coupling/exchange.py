@@ -125,28 +125,29 @@ def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, in
     the x edge) and return the link's (dP_x, dP_y, torque, mass).
 
     Halfway (``interpolated`` False): f_q := f*_j(x) - 6 w_j rho_0 e_j . u_b, the wall at the
-    link's midpoint. ``interpolated``: the linear interpolated bounce-back of Bouzidi,
-    Firdaouss & Lallemand 2001 (Phys. Fluids 13, 3452, eq. 5) with the moving-wall term of
-    Lallemand & Luo 2003, the wall at the fraction t of the link where it meets the circle of
-    radius r_h (:func:`wall_fraction`), u_b taken there:
+    link's midpoint. ``interpolated``: the central linear interpolation (CLI) of Ginzburg &
+    d'Humieres 2003 (Phys. Rev. E 68, 066614, Sec. IV), the wall at the fraction t of the link
+    where it meets the circle of radius r_h (:func:`wall_fraction`), u_b taken there:
 
-        t < 1/2:  f_q = 2t f*_j(x) + (1 - 2t) f*_j(x - e_j) - 6 w_j rho_0 e_j . u_b
-        t >= 1/2: f_q = [f*_j(x) + (2t - 1) f*_q(x) - 6 w_j rho_0 e_j . u_b] / (2t)
+        f_q = f*_j(x) + (1 - 2t)/(1 + 2t) [f*_j(x - e_j) - f*_q(x)]
+              - 2/(1 + 2t) 6 w_j rho_0 e_j . u_b,
 
-    and the halfway rule where t < 1/2 and x - e_j is not a fluid node of the interior (a
-    one-node gap, another grain, a wall row). Both read only post-collision values of fluid
-    nodes, which no link overwrites: links can be done in any order. Exchange, whatever gave
-    f_q: dP = (e_j - gi u_b) f*_j + (e_j + gi u_b) f_q (gi = 0: classical, exactly what the
-    fluid loses through the link in the stream; gi = 1: Wen et al. 2014), torque with the lever
-    arm to the wall point, mass f_q - f*_j (the correction of :mod:`simulator.coupling.refill`
-    returns it)."""
+    which is the halfway rule at t = 1/2 and, with the MRT's Lambda = 3/16, gives a wall whose
+    place does not depend on the viscosity (the linear rule of Bouzidi et al. 2001 moved the
+    square-array drag by 8 % between tau = 0.6 and 1.5: docs/records/square-array.md). Where x -
+    e_j is not a fluid node of the interior (a one-node gap, another grain, a wall row) the
+    halfway rule is used. Both read only post-collision values of fluid nodes, which no link
+    overwrites: links can be done in any order. Exchange, whatever gave f_q: dP = (e_j - gi
+    u_b) f*_j + (e_j + gi u_b) f_q (gi = 0: classical, exactly what the fluid loses through the
+    link in the stream; gi = 1: Wen et al. 2014), torque with the lever arm to the wall point,
+    mass f_q - f*_j (the correction of :mod:`simulator.coupling.refill` returns it)."""
     yb = y
     xb = x
     if interpolated:
         dxn = nearest_image(x - 0.5 - pos[g, 0], nx)
         dyn = y - 0.5 - pos[g, 1]
         t = wall_fraction(dxn, dyn, ex_j, ey_j, r_h[g])
-        if t < 0.5:
+        if t != 0.5:  # the interpolation needs the second fluid node behind x
             ny = owner.shape[0] - 2
             yb = y - ey_j
             xb = x - ex_j
@@ -166,10 +167,9 @@ def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, in
     uby = vel[g, 1] + omega[g] * rx
     fj = f[j, y, x]
     wall = 6.0 * w_j * rho0 * (ex_j * ubx + ey_j * uby)
-    if interpolated and t < 0.5:
-        fo = 2.0 * t * fj + (1.0 - 2.0 * t) * f[j, yb, xb] - wall
-    elif interpolated and t > 0.5:
-        fo = (fj + (2.0 * t - 1.0) * f[q, y, x] - wall) / (2.0 * t)
+    if interpolated and t != 0.5:
+        fo = (fj + (1.0 - 2.0 * t) / (1.0 + 2.0 * t) * (f[j, yb, xb] - f[q, y, x])
+              - 2.0 / (1.0 + 2.0 * t) * wall)
     else:
         fo = fj - wall
     f[q, y + ey_j, x + ex_j] = fo

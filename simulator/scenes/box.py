@@ -52,7 +52,6 @@ from simulator import io, units
 from simulator.coupling import fixed
 from simulator.coupling import step as coupled
 from simulator.coupling.boundary import is_interpolated
-from simulator.coupling.exchange import hydrodynamic_forces
 from simulator.coupling.mapping import hydrodynamic_radius
 from simulator.dem import contacts as ct
 from simulator.dem import integrate
@@ -198,8 +197,9 @@ def fluid_fields(b: Built):
 
 
 def _fixed_rows(cfg: Config, b: Built):
-    """The rows of :func:`_grain_rows` for grains at rest: the force of the last step, SI."""
-    f_lu, t_lu = hydrodynamic_forces(b.model.grains)
+    """The rows of :func:`_grain_rows` for grains at rest: the force of the last two steps
+    (``average``) or the last one, SI."""
+    f_lu, t_lu = fixed.held_forces(b.model, cfg.average)
     u = b.lattice.units
     f, t = u.force_si(f_lu), coupled.torque_si(u, t_lu)
     zero = np.zeros(len(cfg.grains))

@@ -69,8 +69,9 @@ class Config:
     mu: float = described(0.4, "grain-grain friction coefficient")
     gap_lu: float = described(GAP_LU, "contact radius minus hydrodynamic radius [lattice nodes]")
     boundary: str = described("bounce_back", "grains' boundary in the fluid: bounce_back (halfway "
-                              "rule, the disk as a staircase of nodes) or interpolated (Bouzidi "
-                              "et al. 2001 on the exact circle of radius r_h)")
+                              "rule, the disk as a staircase of nodes) or interpolated (linear "
+                              "interpolation to the exact circle of radius r_h, Ginzburg & "
+                              "d'Humieres 2003)")
     average: bool = described(True, "hold the hydrodynamic force averaged over two lattice steps")
     virtual_mass: float = described(0.0, "virtual-mass coefficient C_V (0: off)")
     duration: float = described(0.1, "simulated time [s]")

@@ -30,7 +30,6 @@ import numpy as np
 
 from simulator.coupling import fixed
 from simulator.coupling.boundary import is_interpolated
-from simulator.coupling.exchange import hydrodynamic_forces
 from simulator.lbm import fields
 from simulator.lbm.boundaries import make_boundaries
 from simulator.lbm.collision import Relaxation
@@ -83,7 +82,7 @@ def steady_flow(L: int, centre, r_h: float, boundary: str = "bounce_back", tau: 
     mass_0 = state.interior().sum(axis=0)[mask].sum()
     steps = int(relax_times * L**2 / (k_estimate * nu)) + start_steps
     state = fixed.advance(bed, state, steps, check_every=max(steps // 10, 1))
-    force = hydrodynamic_forces(bed.grains)[0][0]
+    force = fixed.held_forces(bed)[0][0]  # two-step mean (simulator.coupling.fixed)
     fi = state.interior()
     # stored post-collision: j* = j + F, so the Guo velocity (j + F/2)/rho is (j* - F/2)/rho
     ux, _ = fields.velocity(fi, force=(-g, 0.0))

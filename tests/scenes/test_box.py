@@ -156,9 +156,9 @@ def test_fixed_grains_alone_are_the_fluid_past_them_and_measure_the_permeability
     fraction c = 0.1, hydrodynamic diameter ~7.9 nodes, interpolated boundary): no DEM is built,
     the drag balances the body force on the fluid, and the permeability k = nu U / g_x tends to
     the square array's L^2 / K, K = F / (mu U) of Sangani & Acrivos (1982; k from their F = G L^2
-    and Darcy's U = k G / mu). Tolerance 3 %: the interpolated boundary was measured within
-    1.2 % of K at this resolution (docs/records/square-array.md), and k = nu U / g counts the
-    body force on the fluid nodes, which cover the fluid area to about one node per 30 here."""
+    and Darcy's U = k G / mu). Tolerance 3 %: measured 0.7 % below; the interpolated boundary's
+    K is within 0.1 % at this resolution (docs/records/square-array.md), and k = nu U / g counts
+    the body force on the fluid nodes, which cover the fluid area to about one node in 30."""
     from simulator.studies.square_array import sangani_acrivos
     L, dx, nu, c = 22, 1e-4, 1e-6, 0.1
     r_h = L * np.sqrt(c / np.pi)  # in nodes: c exactly

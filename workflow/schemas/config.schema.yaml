@@ -106,8 +106,9 @@ properties:
         - bounce_back
         - interpolated
         default: bounce_back
-        description: 'grain boundary of the fluid: bounce_back (halfway rule, the disk as a staircase
-          of nodes) or interpolated (Bouzidi et al. 2001 on the exact circle of radius r_h)'
+        description: 'grains'' boundary in the fluid: bounce_back (halfway rule, the disk as a staircase
+          of nodes) or interpolated (linear interpolation to the exact circle of radius r_h, Ginzburg
+          & d''Humieres 2003)'
   run:
     type: object
     default: {}

@@ -148,9 +148,10 @@ class Resolution:
                                     "coupling (simulator.coupling.light): adds C_V rho_f pi r_h^2 "
                                     "to both sides of each free grain's equation of motion, for "
                                     "grains lighter than the explicit coupling's bound; 0: off")
-    boundary: Boundary = described(Boundary.BOUNCE_BACK, "grain boundary of the fluid: bounce_back (halfway "
-                              "rule, the disk as a staircase of nodes) or interpolated "
-                              "(Bouzidi et al. 2001 on the exact circle of radius r_h)")
+    boundary: Boundary = described(Boundary.BOUNCE_BACK, "grains' boundary in the fluid: "
+                                   "bounce_back (halfway rule, the disk as a staircase of nodes) "
+                                   "or interpolated (linear interpolation to the exact circle of "
+                                   "radius r_h, Ginzburg & d'Humieres 2003)")
 
     def __post_init__(self):
         _positive(self, "d_over_dx", "gap_d", "mach_max")
