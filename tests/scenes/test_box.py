@@ -186,3 +186,10 @@ def test_fixed_grains_alone_are_the_fluid_past_them_and_measure_the_permeability
     body = 1000.0 * scene["body_force"][0] * n_fluid * dx**2
     assert float(ds.force_x.values[-1, 0]) == pytest.approx(body, rel=1e-4)
     assert float(ds.vx.values[-1, 0]) == 0.0 and float(ds.x.values[-1, 0]) == L / 2 * dx
+
+
+def test_the_fixed_array_example_is_a_fixed_bed_that_measures_the_permeability():
+    from pathlib import Path
+    _, cfg = load_scene(Path(__file__).parents[2] / "config/examples/fixed_array.yaml")
+    assert box.build(cfg).kind == "fixed" and box.measures_permeability(cfg)
+    assert cfg.boundary == "interpolated"
