@@ -7,13 +7,21 @@ of radius r_h (:func:`wall_fraction`), for the interpolated bounce-back of
 """
 from __future__ import annotations
 
+import enum
 import math
 
 from numba import njit
 
-#: the grain boundaries a scene can choose (scene key ``boundary``): the halfway rule, or the
-#: interpolated bounce-back on the exact circle
-BOUNDARIES = ("bounce_back", "interpolated")
+
+class Boundary(enum.Enum):
+    """The grain boundaries a scene can choose (scene key ``boundary``)."""
+
+    BOUNCE_BACK = "bounce_back"
+    INTERPOLATED = "interpolated"
+
+
+#: their names, as scene files and the command line give them
+BOUNDARIES = tuple(b.value for b in Boundary)
 
 
 def is_interpolated(boundary: str, key: str = "boundary") -> bool:

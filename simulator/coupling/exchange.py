@@ -133,8 +133,8 @@ def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, in
               - 2/(1 + 2t) 6 w_j rho_0 e_j . u_b,
 
     which is the halfway rule at t = 1/2 and, with the MRT's Lambda = 3/16, gives a wall whose
-    place does not depend on the viscosity (the linear rule of Bouzidi et al. 2001 moved the
-    square-array drag by 8 % between tau = 0.6 and 1.5: docs/records/square-array.md). Where x -
+    place does not depend on the viscosity (unlike the linear rule of Bouzidi et al. 2001:
+    docs/records/square-array.md). Where x -
     e_j is not a fluid node of the interior (a one-node gap, another grain, a wall row) the
     halfway rule is used. Both read only post-collision values of fluid nodes, which no link
     overwrites: links can be done in any order. Exchange, whatever gave f_q: dP = (e_j - gi

@@ -8,8 +8,7 @@ interpolated boundary), is returned in the next step as the coupled step's mass 
 grain's n link ends), so the fluid's mass stays that of the start, up to the last step's link
 mass, for any run length. The force is read as the mean over the last two steps
 (:func:`held_forces`), as the coupled step holds it: the interpolated boundary's exchange carries
-a period-2 component (measured +-1.1e-4 of the drag on a square array, whatever tau) that the
-two-step mean removes (to 1e-8).
+a small period-2 component that the two-step mean removes (docs/records/square-array.md).
 """
 from __future__ import annotations
 

@@ -142,7 +142,7 @@ def build(cfg: Config) -> Built:
         if not cfg.grains:
             return Built("fluid", fluid, state, u.dt_si, lat)
         hydrodynamic_radius(np.array([gr.radius for gr in cfg.grains]) / u.dx_si, cfg.gap_lu)
-        if all(gr.motion == "fixed" for gr in cfg.grains):
+        if cfg.fixed_bed:
             bed = fixed.FixedBed.build(
                 fluid, cfg.ny, cfg.nx, [[gr.x / u.dx_si, gr.y / u.dx_si] for gr in cfg.grains],
                 [gr.radius / u.dx_si for gr in cfg.grains], gap_lu=cfg.gap_lu,
@@ -175,8 +175,11 @@ def hydrodynamic_si(c: coupled.Coupling, s: coupled.CoupledState):
 
 def _mapping(b: Built):
     """The grains' lattice view of a scene with grains in the fluid (None without)."""
-    return {"coupled": lambda: b.state.grains.mapping,
-            "fixed": lambda: b.model.grains.mapping}.get(b.kind, lambda: None)()
+    if b.kind == "coupled":
+        return b.state.grains.mapping
+    if b.kind == "fixed":
+        return b.model.grains.mapping
+    return None
 
 
 def fluid_fields(b: Built):
@@ -238,8 +241,8 @@ GRAIN_VARIABLES = {
 def measures_permeability(cfg: Config) -> bool:
     """A fixed bed in a periodic box driven along x alone: Darcy's k = nu U / g_x is then what
     the superficial velocity measures (walls or moving grains would add their own drag)."""
-    return (bool(cfg.grains) and all(g.motion == "fixed" for g in cfg.grains) and cfg.fluid
-            and cfg.y == "periodic" and cfg.body_force[0] != 0 and cfg.body_force[1] == 0)
+    return (cfg.fixed_bed and cfg.fluid and cfg.y == "periodic" and cfg.body_force[0] != 0
+            and cfg.body_force[1] == 0)
 
 
 def _check_walls(cfg: Config, b: Built, step: int) -> None:

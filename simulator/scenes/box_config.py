@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 
 from simulator.config import described, from_mapping
-from simulator.coupling.boundary import BOUNDARIES
+from simulator.coupling.boundary import is_interpolated
 from simulator.coupling.mapping import GAP_MIN_LU
 
 MOTIONS = ("free", "fixed", "prescribed")
@@ -105,18 +105,22 @@ class Config:
             raise ValueError("nothing to simulate: set fluid: true or list grains")
         if self.fluid and self.tau is None and self.u_max is None:
             raise ValueError("give key 'tau' (lattice units) or key 'u_max' (SI) for the fluid")
-        if self.boundary not in BOUNDARIES:
-            raise ValueError(f"key 'boundary' = {self.boundary!r} must be one of {BOUNDARIES}")
+        is_interpolated(self.boundary)  # refuses an unknown name, naming the key
         motions = {g.motion for g in grains}
         if "prescribed" in motions and "free" not in motions:
             raise ValueError("key 'grains': prescribed grains need at least one free grain: the "
                              "DEM step is set by the lightest free grain and the DEM refuses a "
                              "system without one (simulator.dem.integrate); make the grains "
                              "fixed for flow past grains at rest, or add a free grain")
-        if motions == {"fixed"} and not self.fluid:
+        if self.fixed_bed and not self.fluid:
             raise ValueError("key 'grains': every grain is fixed and fluid is false: nothing "
                              "would move; set fluid: true for flow past them")
         self._check_geometry(grains)
+
+    @property
+    def fixed_bed(self) -> bool:
+        """Grains, every one of them fixed: the fluid past them, no DEM."""
+        return bool(self.grains) and all(g.motion == "fixed" for g in self.grains)
 
     def _check_geometry(self, grains):
         length, height = self.nx * self.dx, self.ny * self.dx

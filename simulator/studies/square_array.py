@@ -117,8 +117,3 @@ def placement_summary(rows: list[dict]) -> dict:
                 K_mean=float(ks.mean()), error_mean=float(errors.mean()),
                 spread=float(np.ptp(ks) / ks.mean()), placements=len(rows))
 
-
-def observed_order(d_h, errors) -> float:
-    """Slope of log|error| against log(1/d_h) by least squares."""
-    return float(-np.polyfit(np.log(np.asarray(d_h, float)),
-                             np.log(np.abs(np.asarray(errors, float))), 1)[0])

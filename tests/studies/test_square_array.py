@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from simulator.studies import square_array as sq
+from simulator.studies.fluid_convergence import observed_order
 
 
 def summary(d_h, c, boundary):
@@ -47,7 +48,7 @@ def test_interpolated_drag_converges_at_second_order_or_faster():
     24, 32)."""
     rows = [summary(d_h, 0.05, "interpolated") for d_h in (6, 8, 12, 16)]
     errors = [r["error_mean"] for r in rows]
-    order = sq.observed_order([r["d_h"] for r in rows], errors)
+    order = observed_order([r["d_h"] for r in rows], np.abs(errors))
     print(f"errors {np.round(errors, 5)}, order {order:.2f}")
     assert 1.5 < order < 4.0
     assert max(abs(e) for e in errors) < 0.01

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field, fields
 
 from simulator import units
 from simulator.config import ConfigError, described, from_mapping, to_mapping
+from simulator.coupling.boundary import Boundary
 from simulator.coupling.light import VIRTUAL_MASS_MAX
 from simulator.coupling.mapping import GAP_MIN_LU
 from simulator.dem.contacts import DEFAULT_KT_RATIO
@@ -49,13 +50,6 @@ class Drain(enum.Enum):
 
     TOP = "top"
     BOTH = "both"
-
-
-class Boundary(enum.Enum):
-    """The grains' boundary in the fluid (:mod:`simulator.coupling.exchange`)."""
-
-    BOUNCE_BACK = "bounce_back"
-    INTERPOLATED = "interpolated"
 
 
 class Start(enum.Enum):
