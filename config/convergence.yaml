@@ -7,6 +7,9 @@ cases:
   inertial: {eta_f: 1.0e-3, gamma_dot: 0.56, sigma_s: 20.0, density_ratio: 2.5}
   viscous: {eta_f: 0.1, gamma_dot: 2.8, sigma_s: 50.0, density_ratio: 2.5}
 d_over_dx: [6, 8, 12, 16]
+# Each level with both grain boundaries (halfway bounce-back, the campaign's default, and the
+# interpolated one), each boundary a series of its own; the report compares them at each level.
+boundaries: [bounce_back, interpolated]
 # Two system sizes of the same height (~20 d of grains): the cell length along the flow doubles.
 sizes:
   small: {setup: {n_grains: 120, length_x_d: 6.0}}

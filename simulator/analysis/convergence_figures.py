@@ -46,9 +46,11 @@ def fluid_figure(table: pd.DataFrame, path) -> Path:
 
 
 def shear_figure(assessed: pd.DataFrame, path) -> Path:
-    """Signed error of mu, Phi, Im against wall time per case, size and averaging, with twice
-    the statistical band as error bars (a bar that crosses zero: error below the noise);
-    labels give d/dx."""
+    """Signed error of mu, Phi, Im against wall time per case, size, averaging and grain
+    boundary (solid lines: the default, dashed with open markers: another), with twice the
+    statistical band as error bars (a bar that crosses zero: error below the noise); labels
+    give d/dx."""
+    assessed = shear_convergence.with_boundary(assessed)
     ok = assessed[assessed["status"] == "ok"]
     cases = sorted(ok["case"].unique()) or ["(none ran)"]
     fig, axes = plt.subplots(len(cases), 3, figsize=(12, 3.6 * len(cases)), squeeze=False)
@@ -56,7 +58,8 @@ def shear_figure(assessed: pd.DataFrame, path) -> Path:
               ("large", "long"): ("s", "C2"), ("large", "short"): ("s", "C3")}
     for row, case in zip(axes, cases):
         for ax, q in zip(row, shear_convergence.QUANTITIES):
-            for (size, avg), g in ok[ok["case"] == case].groupby(["size", "averaging"]):
+            groups = ok[ok["case"] == case].groupby(["size", "averaging", "boundary"])
+            for (size, avg, boundary), g in groups:
                 if q + "_error" not in g:
                     continue
                 g = g.sort_values("wall_time_s")
@@ -64,9 +67,11 @@ def shear_figure(assessed: pd.DataFrame, path) -> Path:
                 # the finest level is the reference unless Richardson extrapolated: hide its 0
                 show = ~finest | np.isfinite(g[q + "_order"])
                 marker, color = styles.get((size, avg), ("^", "k"))
+                default = boundary == shear_convergence.DEFAULT_BOUNDARY
                 ax.errorbar(g["wall_time_s"][show], g[q + "_error"][show],
-                            yerr=2 * g[q + "_band"][show], fmt=marker + "-", color=color,
-                            capsize=2, label=f"{size}, {avg} averaging")
+                            yerr=2 * g[q + "_band"][show], fmt=marker + ("-" if default else "--"),
+                            color=color, mfc=color if default else "none", capsize=2,
+                            label=f"{size}, {avg} averaging, {boundary}")
                 for _, r in g[show].iterrows():
                     ax.annotate(f"{r['d_over_dx']:g}", (r["wall_time_s"], r[q + "_error"]),
                                 fontsize=7, textcoords="offset points", xytext=(3, 3))

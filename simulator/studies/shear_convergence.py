@@ -1,12 +1,15 @@
 """Error against run time of the shear cell (issue 7): resolution, system size, averaging.
 
 The study runs each representative case (an inertial water case and a viscous one, see
-``config/convergence.yaml``) at several d/dx for two system sizes, as ordinary shear-cell runs
-(:func:`simulator.scenes.shear_cell.run`), each in its own folder. Two averaging lengths come
+``config/convergence.yaml``) at several d/dx for two system sizes and each grain boundary of
+the spec's ``boundaries`` (``bounce_back``, ``interpolated``: :mod:`simulator.coupling.boundary`),
+as ordinary shear-cell runs (:func:`simulator.scenes.shear_cell.run`), each in its own folder. Two averaging lengths come
 from every run without extra cost: the full steady window ("long") and its first half
 ("short"), so the statistical error band can be compared with the discretisation error at both.
 
 Error estimate, per (case, size, averaging) and quantity q in {mu, phi, Im}:
+
+Each boundary is a series of its own (the levels of one boundary are compared with each other):
 
 - against the finest level h_f (= dx/d): e(h) = q(h) - q(h_f), with the statistical band
   s(h) = sqrt(sem(h)^2 + sem(h_f)^2) (block-averaged SEMs, independent runs);
@@ -37,6 +40,7 @@ import pandas as pd
 import xarray as xr
 from scipy.optimize import brentq
 
+from simulator.coupling.boundary import Boundary, is_interpolated
 from simulator.diagnostics import steady
 from simulator.rheology import visco_inertial_number
 from simulator.scenes.shear_cell.settings import KINDS
@@ -46,28 +50,41 @@ ALPHA_V = 2.0
 Z_RESOLVED = 2.0
 
 
-def variant_name(case: str, size: str, d_over_dx: float) -> str:
-    return f"{case}_{size}_d{d_over_dx:g}"
+#: the boundary of a spec without ``boundaries`` (the shear cell's default)
+DEFAULT_BOUNDARY = Boundary.BOUNCE_BACK.value
+
+
+def variant_name(case: str, size: str, d_over_dx: float,
+                 boundary: str = DEFAULT_BOUNDARY) -> str:
+    """``{case}_{size}_d{d/dx}``, with ``_{boundary}`` appended for any but the default."""
+    suffix = "" if boundary == DEFAULT_BOUNDARY else f"_{boundary}"
+    return f"{case}_{size}_d{d_over_dx:g}{suffix}"
 
 
 def variants(spec: dict) -> dict[str, dict]:
     """Variant name -> {"case_file": mapping of a shear-cell case file, "case", "size",
-    "d_over_dx"}, from the ``config/convergence.yaml`` spec: ``cases`` (name -> physical),
-    ``sizes`` (name -> settings blocks, e.g. ``{setup: {n_grains: 120}}``), ``d_over_dx``
-    (list) and ``settings`` (the blocks common to every run)."""
+    "d_over_dx", "boundary"}, from the ``config/convergence.yaml`` spec: ``cases`` (name ->
+    physical), ``sizes`` (name -> settings blocks, e.g. ``{setup: {n_grains: 120}}``),
+    ``d_over_dx`` (list), ``boundaries`` (list, default the shear cell's) and ``settings``
+    (the blocks common to every run)."""
     out = {}
     common = spec.get("settings", {})
     for case, physical in spec["cases"].items():
         for size, size_settings in spec["sizes"].items():
-            for d in spec["d_over_dx"]:
-                blocks = {kind: {**common.get(kind, {}), **size_settings.get(kind, {})}
-                          for kind in KINDS}
-                blocks["resolution"]["d_over_dx"] = float(d)
-                out[variant_name(case, size, d)] = {
-                    "case_file": {"scene": "shear_cell",
-                                  "physical": {**physical, "group": f"convergence {case}"},
-                                  **{kind: b for kind, b in blocks.items() if b}},
-                    "case": case, "size": size, "d_over_dx": float(d)}
+            for boundary in spec.get("boundaries", [DEFAULT_BOUNDARY]):
+                is_interpolated(boundary, "boundaries")
+                for d in spec["d_over_dx"]:
+                    blocks = {kind: {**common.get(kind, {}), **size_settings.get(kind, {})}
+                              for kind in KINDS}
+                    blocks["resolution"]["d_over_dx"] = float(d)
+                    if boundary != DEFAULT_BOUNDARY:
+                        blocks["resolution"]["boundary"] = boundary
+                    out[variant_name(case, size, d, boundary)] = {
+                        "case_file": {"scene": "shear_cell",
+                                      "physical": {**physical, "group": f"convergence {case}"},
+                                      **{kind: b for kind, b in blocks.items() if b}},
+                        "case": case, "size": size, "d_over_dx": float(d),
+                        "boundary": boundary}
     return out
 
 
@@ -91,14 +108,15 @@ def window_statistics(timeseries: xr.Dataset, start_strain: float) -> dict[str, 
 
 
 def collect(variant_dirs: dict[str, Path], spec: dict) -> pd.DataFrame:
-    """One row per (variant, averaging): case, size, d_over_dx, h = dx/d, mean and sem of each
-    quantity, averaging strain, wall time [s], lattice steps, status ('ok', 'refused', 'failed'),
-    message."""
+    """One row per (variant, averaging): case, size, boundary, d_over_dx, h = dx/d, mean and sem
+    of each quantity, averaging strain, wall time [s], lattice steps, status ('ok', 'refused',
+    'failed'), message."""
     rows = []
     for name, study in variants(spec).items():
         folder = Path(variant_dirs[name])
         base = dict(variant=name, case=study["case"], size=study["size"],
-                    d_over_dx=study["d_over_dx"], h=1.0 / study["d_over_dx"])
+                    boundary=study["boundary"], d_over_dx=study["d_over_dx"],
+                    h=1.0 / study["d_over_dx"])
         status = json.loads((folder / "status.json").read_text())
         if status["status"] != "ok":
             for avg in ("long", "short"):
@@ -153,11 +171,19 @@ def scatter_of(row, q: str, floor) -> float:
     return value if math.isfinite(value) else 0.0
 
 
+def with_boundary(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` with a ``boundary`` column (the default boundary where it has none)."""
+    return table if "boundary" in table else table.assign(boundary=DEFAULT_BOUNDARY)
+
+
 def assess(table: pd.DataFrame, floor=None) -> pd.DataFrame:
     """Adds, per quantity, ``{q}_reference``, ``{q}_order``, ``{q}_error``, ``{q}_band`` and
-    ``{q}_resolved`` (see the module docstring) to the steady rows that ran; ``floor``: the
-    campaign's run-to-run scatter (:class:`simulator.analysis.scatter.Floor`, None: none)."""
-    table = table.copy()
+    ``{q}_resolved`` (see the module docstring) to the steady rows that ran, each boundary a
+    series of its own, and on the rows of any other boundary ``{q}_vs_default`` = q minus q of
+    the default boundary at the same level and averaging, with ``{q}_vs_default_band`` (both
+    sems); ``floor``: the campaign's run-to-run scatter
+    (:class:`simulator.analysis.scatter.Floor`, None: none)."""
+    table = with_boundary(table).copy()
     if "steady" in table:
         table.loc[(table["status"] == "ok") & (table["steady"] == 0), "status"] = "unsteady"
     ok = table[table["status"] == "ok"].copy()
@@ -165,7 +191,7 @@ def assess(table: pd.DataFrame, floor=None) -> pd.DataFrame:
         ok[q + "_sem"] = [math.hypot(r[q + "_sem"], scatter_of(r, q, floor))
                           for _, r in ok.iterrows()]
     parts = []
-    for _, g in ok.groupby(["case", "size", "averaging"]):
+    for _, g in ok.groupby(["case", "size", "boundary", "averaging"]):
         g = g.sort_values("h").copy()
         finest = g.iloc[0]
         for q in QUANTITIES:
@@ -178,24 +204,46 @@ def assess(table: pd.DataFrame, floor=None) -> pd.DataFrame:
             g.loc[g.index == finest.name, q + "_band"] = finest[q + "_sem"]
             g[q + "_resolved"] = (np.abs(g[q + "_error"]) > Z_RESOLVED * g[q + "_band"]).astype(int)
         parts.append(g)
-    assessed = pd.concat(parts) if parts else ok
+    assessed = compare_boundaries(pd.concat(parts)) if parts else ok
     return pd.concat([assessed, table[table["status"] != "ok"]], ignore_index=True)
+
+
+def compare_boundaries(assessed: pd.DataFrame) -> pd.DataFrame:
+    """``{q}_vs_default`` and its band on the rows of a non-default boundary whose level and
+    averaging the default boundary also ran (NaN elsewhere)."""
+    keys = ["case", "size", "d_over_dx", "averaging"]
+    default = assessed[assessed["boundary"] == DEFAULT_BOUNDARY].set_index(keys)
+    out = assessed.copy()
+    for q in QUANTITIES:
+        out[q + "_vs_default"] = math.nan
+        out[q + "_vs_default_band"] = math.nan
+    for i, r in assessed[assessed["boundary"] != DEFAULT_BOUNDARY].iterrows():
+        key = tuple(r[k] for k in keys)
+        if key not in default.index:
+            continue
+        ref = default.loc[key]
+        for q in QUANTITIES:
+            out.loc[i, q + "_vs_default"] = r[q] - ref[q]
+            out.loc[i, q + "_vs_default_band"] = math.hypot(r[q + "_sem"], ref[q + "_sem"])
+    return out
 
 
 def cheapest_unresolved(assessed: pd.DataFrame, default_d_over_dx: float,
                         averaging: str = "long") -> pd.DataFrame:
-    """Per (case, size): the cheapest d/dx whose mu, phi and Im errors all lie within
-    ``Z_RESOLVED`` statistical bands of the reference, with its wall time, beside the
-    campaign's default d/dx, its wall time, whether the default is within the bands too, and
-    a note saying why the default does or does not follow the study."""
+    """Per (case, size, boundary): the cheapest d/dx whose mu, phi and Im errors all lie within
+    ``Z_RESOLVED`` statistical bands of the boundary's reference, with its wall time, beside
+    the campaign's default d/dx, its wall time, whether the default is within the bands too,
+    and a note saying why the default does or does not follow the study."""
     rows = []
+    assessed = with_boundary(assessed)
     ok = assessed[(assessed["status"] == "ok") & (assessed["averaging"] == averaging)]
-    for (case, size), g in ok.groupby(["case", "size"]):
+    for (case, size, boundary), g in ok.groupby(["case", "size", "boundary"]):
         within = g[[bool((g.loc[i, [q + "_resolved" for q in QUANTITIES]] == 0).all())
                     for i in g.index]]
         at_default = g[g["d_over_dx"] == default_d_over_dx]
         default_ok = bool(len(at_default)) and at_default.index[0] in within.index
-        row = dict(case=case, size=size, d_over_dx=math.nan, wall_time_s=math.nan,
+        row = dict(case=case, size=size, boundary=boundary, d_over_dx=math.nan,
+                   wall_time_s=math.nan,
                    default_d_over_dx=default_d_over_dx,
                    default_wall_time_s=float(at_default["wall_time_s"].iloc[0]) if len(at_default) else math.nan,
                    default_within=int(default_ok))

@@ -26,6 +26,25 @@ def test_variants_cross_cases_sizes_and_resolutions():
     assert case["physical"]["gamma_dot"] == 0.56
 
 
+def test_each_boundary_is_a_variant_of_its_own_and_the_default_keeps_the_short_name():
+    v = sc.variants({**SPEC, "boundaries": ["bounce_back", "interpolated"]})
+    assert len(v) == 8
+    assert v["inertial_small_d8"]["boundary"] == "bounce_back"
+    assert "boundary" not in v["inertial_small_d8"]["case_file"]["resolution"]
+    other = v["inertial_small_d8_interpolated"]
+    assert other["boundary"] == "interpolated"
+    assert other["case_file"]["resolution"] == {"d_over_dx": 8.0, "boundary": "interpolated"}
+    with pytest.raises(ValueError, match="boundaries"):
+        sc.variants({**SPEC, "boundaries": ["bouzidi"]})
+
+
+def test_the_spec_with_both_boundaries_gives_valid_case_files():
+    from simulator.scenes.shear_cell.settings import case_from_mapping
+    for study in sc.variants({**SPEC, "boundaries": ["bounce_back", "interpolated"]}).values():
+        case = case_from_mapping({k: v for k, v in study["case_file"].items() if k != "scene"})
+        assert case.resolution.boundary.value == study["boundary"]
+
+
 def test_richardson_recovers_order_and_limit_of_a_resolved_sequence():
     h = 1 / np.array([6.0, 8.0, 12.0, 16.0])
     q = 0.30 + 0.5 * h**1.5
@@ -77,6 +96,25 @@ def test_the_run_to_run_scatter_widens_the_band_and_unsteady_runs_are_left_out()
     assert a.loc[(a.d_over_dx == 6) & (a.status == "ok"), "mu_band"].item() > 0.05
 
 
+def test_boundaries_are_assessed_apart_and_compared_level_by_level():
+    """Each boundary against its own finest level; the interpolated series, 0.02 below the
+    staircase at every level, reads -0.02 in mu_vs_default with both sems in its band."""
+    wall = [1.0, 2.0, 8.0, 20.0]
+    staircase = _table(mu=[0.35, 0.305, 0.30, 0.30], sem=[0.01] * 4, wall=wall)
+    interp = _table(mu=[0.33, 0.285, 0.28, 0.28], sem=[0.01] * 4, wall=[1.3 * w for w in wall])
+    t = pd.concat([staircase.assign(boundary="bounce_back"),
+                   interp.assign(boundary="interpolated")], ignore_index=True)
+    a = sc.assess(t)
+    other = a[a.boundary == "interpolated"].sort_values("d_over_dx")
+    assert np.allclose(other["mu_reference"], 0.28)  # its own finest, not the staircase's
+    assert np.allclose(other["mu_vs_default"], -0.02)
+    assert np.allclose(other["mu_vs_default_band"], math.hypot(0.01, 0.01))
+    assert a.loc[a.boundary == "bounce_back", "mu_vs_default"].isna().all()
+    best = sc.cheapest_unresolved(a, default_d_over_dx=8.0)
+    assert list(best.boundary) == ["bounce_back", "interpolated"]
+    assert list(best.wall_time_s) == [2.0, 2.6]
+
+
 def _fake_run(folder, strain, mu, start):
     folder.mkdir(parents=True)
     n = strain.size
@@ -124,3 +162,6 @@ def test_figures_are_written(tmp_path):
     assert cf.fluid_figure(fluid, tmp_path / "f.png").stat().st_size > 1000
     t = _table(mu=[0.35, 0.305, 0.30, 0.30], sem=[0.01] * 4, wall=[1.0, 2.0, 8.0, 20.0])
     assert cf.shear_figure(sc.assess(t), tmp_path / "s.png").stat().st_size > 1000
+    both = pd.concat([t.assign(boundary="bounce_back"), t.assign(boundary="interpolated")],
+                     ignore_index=True)
+    assert cf.shear_figure(sc.assess(both), tmp_path / "b.png").stat().st_size > 1000

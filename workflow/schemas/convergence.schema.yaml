@@ -16,6 +16,13 @@ properties:
     description: resolutions d/dx to run, at least three for the Richardson estimate
     minItems: 3
     items: {type: number, exclusiveMinimum: 0}
+  boundaries:
+    type: array
+    description: the grains' boundaries to run each level with (bounce_back, interpolated;
+      simulator/coupling/boundary.py), each a series of its own; default [bounce_back]
+    minItems: 1
+    uniqueItems: true
+    items: {enum: [bounce_back, interpolated]}
   sizes:
     type: object
     description: system-size name -> settings blocks of a case file (e.g. setup with n_grains,
