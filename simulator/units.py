@@ -35,6 +35,13 @@ Measured bounds (tests/test_units.py and tests/lbm/test_stability_window.py just
   gives max |rho - 1| = 0.009 / 0.019 / blow-up past 0.1 at tau = 0.51, and 0.011 / 0.023 /
   0.047 at tau = 2; the glued bottom layer of a dense water shear cell (tau 0.507) sliding at
   Ma 0.075 drove the density past 0.1. Half the fluid's Mach bound keeps the pulses near 2 %.
+  The same window holds for the interpolated grain boundary (``boundary: interpolated``), whose
+  wall moves through the link fractions rather than node by node: on the same disk over 1000
+  steps, max |rho - 1| = 0.018 (staircase 0.025) at Ma 0.05 and tau = 0.51, 0.046 at Ma 0.1
+  where the staircase blows up, and below tau_min (0.503) it ran at every Ma up to 0.1 (peak
+  0.064) where the staircase stopped from Ma 0.05; from tau = 0.6 the two agree within 0.011.
+  Neither tau_min (a property of the fluid: the shear layer above has no grains) nor this
+  bound is the one that stops an interpolated run first, so both are kept as they are.
 - ``CONFINING_STRESS_MAX = 0.05``: the confining stress over the lattice pressure scale,
   sigma_s / (rho_f c_s^2) with c_s = dx / (sqrt(3) dt) the lattice sound speed in SI. The
   grains transmit sigma_s through the fluid in their pores as transient pore pressure, which

@@ -17,15 +17,15 @@ from simulator.lbm.solver import Fluid, FluidState
 UNITS = units.LatticeUnits(dx_si=1e-3, dt_si=1e-3, rho_si=1000.0)  # 1 m/s is 1 lattice unit
 
 
-def translating_disk(tau, mach):
+def translating_disk(tau, mach, boundary="bounce_back"):
     """A disk of d/dx = 8 moving at a prescribed Mach number (glued kind: its velocity is held)
-    in a periodic 64 x 128 box, beside a free disk at rest."""
+    in a periodic 64 x 128 box, beside a free disk at rest, both with the grain ``boundary``."""
     u = mach * units.CS_LU
     p = make_particles(np.array([[40e-3, 32e-3], [100e-3, 32e-3]]), np.array([4e-3, 4e-3]), 2500.0,
                        kind=np.array([BOTTOM, FREE]), vel=np.array([[u, 0.0], [0.0, 0.0]]))
     fluid = Fluid(Relaxation.mrt(tau), make_boundaries("periodic"))
     return coupled.build(fluid, FluidState.uniform(64, 128), UNITS, p, ct.law_table(ct.PairLaw(1e4)),
-                         gap_lu=1.0)
+                         gap_lu=1.0, boundary=boundary)
 
 
 def max_density_excursion(c, s, steps):
@@ -38,10 +38,22 @@ def max_density_excursion(c, s, steps):
     return worst
 
 
-def test_at_the_solid_mach_bound_pulses_stay_small():
-    # Measured 0.019 at tau = 0.51, Ma_solid = 0.05 (module doc of simulator.units): 0.03 leaves
-    # room for noise yet fails if the pulses grew to the 0.1 of the unstable case below.
-    assert max_density_excursion(*translating_disk(0.51, units.SOLID_MACH_MAX), 600) < 0.03
+@pytest.mark.parametrize("boundary", ["bounce_back", "interpolated"])
+def test_at_the_solid_mach_bound_pulses_stay_small(boundary):
+    # Measured 0.019 (staircase) and 0.018 (interpolated) at tau = 0.51, Ma_solid = 0.05 (module
+    # doc of simulator.units): 0.03 leaves room for noise yet fails if the pulses grew to the
+    # 0.1 of the unstable case below.
+    c, s = translating_disk(0.51, units.SOLID_MACH_MAX, boundary)
+    assert max_density_excursion(c, s, 600) < 0.03
+
+
+def test_the_interpolated_wall_moves_without_the_staircase_pulses():
+    """At tau = 0.51 and Ma_solid = 0.1 the staircase's pulses blow up (next test); the
+    interpolated wall moves through the link fractions instead of node by node, and its
+    largest excursion was 0.046 over 1000 steps (module doc of simulator.units). 0.07 fails
+    for a run that grows towards the guard's 0.1 and for the staircase's behaviour."""
+    c, s = translating_disk(0.51, 0.1, "interpolated")
+    assert max_density_excursion(c, s, 1000) < 0.07
 
 
 def test_past_it_at_small_tau_the_monitor_stops_the_run():
