@@ -18,7 +18,7 @@ import numpy as np
 
 from simulator.coupling.exchange import MovingGrains, fill_solid, stream_with_grains
 from simulator.coupling.refill import mass_shares
-from simulator.lbm import monitor, solver
+from simulator.lbm import solver
 
 
 @dataclass(frozen=True)
@@ -66,11 +66,6 @@ def advance(bed: FixedBed, state: solver.FluidState, n_steps: int, *, check_ever
             rho_dev_max: float = 0.1, mach_max: float = 0.3) -> solver.FluidState:
     """``n_steps`` steps with the fluid monitor every ``check_every`` steps and at the end (the
     solid nodes given their equilibrium first, as the stored state is then read)."""
-    if n_steps < 0 or int(n_steps) != n_steps:
-        raise ValueError(f"n_steps={n_steps!r} must be a non-negative integer")
-    for k in range(int(n_steps)):
-        state = step(bed, state)
-        if (k + 1) % check_every == 0 or k + 1 == n_steps:
-            fill_solid(state, bed.grains)
-            monitor.check(state.f, state.nx, state.step, rho_dev_max, mach_max)
-    return state
+    return solver.monitored(state, n_steps, lambda s: step(bed, s), check_every=check_every,
+                            rho_dev_max=rho_dev_max, mach_max=mach_max,
+                            tidy=lambda s: fill_solid(s, bed.grains))

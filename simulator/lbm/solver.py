@@ -110,10 +110,22 @@ def advance(fluid: Fluid, state: FluidState, n_steps: int, *, check_every: int =
     The monitor's default bounds are loose run-time guards; the design bounds (Mach_max, tau
     window) are enforced before the run by :mod:`simulator.units`.
     """
+    return monitored(state, n_steps, lambda s: step(fluid, s), check_every=check_every,
+                     rho_dev_max=rho_dev_max, mach_max=mach_max)
+
+
+def monitored(state: FluidState, n_steps: int, one_step, *, check_every: int,
+              rho_dev_max: float, mach_max: float, tidy=None) -> FluidState:
+    """``n_steps`` of ``one_step(state) -> state`` with the instability monitor every
+    ``check_every`` steps and at the end; ``tidy(state)`` (optional) just before each check,
+    for a step that leaves nodes the monitor must not read as they are (the fused grain step's
+    solid nodes)."""
     if n_steps < 0 or int(n_steps) != n_steps:
         raise ValueError(f"n_steps={n_steps!r} must be a non-negative integer")
     for k in range(int(n_steps)):
-        state = step(fluid, state)
+        state = one_step(state)
         if (k + 1) % check_every == 0 or k + 1 == n_steps:
+            if tidy is not None:
+                tidy(state)
             monitor.check(state.f, state.nx, state.step, rho_dev_max, mach_max)
     return state
