@@ -94,11 +94,14 @@ def _check_tau(tau: float) -> None:
 
 
 @njit(inline="always", error_model="numpy", fastmath=FASTMATH)
-def collide_node(f0, f1, f2, f3, f4, f5, f6, f7, f8, s_e, s_eps, s_q, s_nu, fx, fy):
+def collide_node(f0, f1, f2, f3, f4, f5, f6, f7, f8, s_e, s_eps, s_q, s_nu, fx, fy, forced):
     """Post-collision distributions of one node (eqs. A5-A7 with Guo forcing).
 
     Works on the deviation of each non-conserved moment from equilibrium and maps it back with
-    M^-1 = M^T diag(1/|row|^2): 6 moments, no 9x9 product.
+    M^-1 = M^T diag(1/|row|^2): 6 moments, no 9x9 product. ``forced`` False (a constant at the
+    call site) leaves the forcing terms out of the compiled node: the compiler may not drop a
+    product with a zero force itself (it must keep NaN and infinity), and an unforced step is
+    measurably faster without them (benchmarks/README.md).
     """
     # Moments of eq. (A5) through shared pair sums and differences (about half the additions
     # of the plain matrix rows; the compiler may not reassociate floating-point sums itself).
@@ -118,8 +121,11 @@ def collide_node(f0, f1, f2, f3, f4, f5, f6, f7, f8, s_e, s_eps, s_q, s_nu, fx, 
     rho = f0 + axis_sum + diag_sum
     e = -4.0 * f0 - axis_sum + 2.0 * diag_sum
     eps = 4.0 * f0 - 2.0 * axis_sum + diag_sum
-    jx = d15 + dp + 0.5 * fx
-    jy = d37 + dm + 0.5 * fy
+    jx = d15 + dp
+    jy = d37 + dm
+    if forced:
+        jx += 0.5 * fx
+        jy += 0.5 * fy
     qx = -2.0 * d15 + dp
     qy = -2.0 * d37 + dm
     pxx = s15 - s37
@@ -129,25 +135,40 @@ def collide_node(f0, f1, f2, f3, f4, f5, f6, f7, f8, s_e, s_eps, s_q, s_nu, fx, 
     ux = jx * inv_rho
     uy = jy * inv_rho
     jj = (jx * jx + jy * jy) * inv_rho
-    uf = ux * fx + uy * fy
 
     # Moment changes divided by the squared row norms (36, 36, 12, 12, 4, 4; 6 for j).
-    d_e = (-s_e * (e - (-2.0 * rho + 3.0 * jj)) + (1.0 - 0.5 * s_e) * 6.0 * uf) * (1.0 / 36.0)
-    d_eps = (-s_eps * (eps - (rho - 3.0 * jj)) - (1.0 - 0.5 * s_eps) * 6.0 * uf) * (1.0 / 36.0)
-    d_qx = (-s_q * (qx + jx) - (1.0 - 0.5 * s_q) * fx) * (1.0 / 12.0)
-    d_qy = (-s_q * (qy + jy) - (1.0 - 0.5 * s_q) * fy) * (1.0 / 12.0)
-    d_pxx = (-s_nu * (pxx - (jx * ux - jy * uy))
-             + (1.0 - 0.5 * s_nu) * 2.0 * (ux * fx - uy * fy)) * 0.25
-    d_pxy = (-s_nu * (pxy - jx * uy) + (1.0 - 0.5 * s_nu) * (ux * fy + uy * fx)) * 0.25
-    d_jx = fx * (1.0 / 6.0)
-    d_jy = fy * (1.0 / 6.0)
+    d_e = -s_e * (e - (-2.0 * rho + 3.0 * jj))
+    d_eps = -s_eps * (eps - (rho - 3.0 * jj))
+    d_qx = -s_q * (qx + jx)
+    d_qy = -s_q * (qy + jy)
+    d_pxx = -s_nu * (pxx - (jx * ux - jy * uy))
+    d_pxy = -s_nu * (pxy - jx * uy)
+    if forced:  # (I - S/2) F_m
+        uf = ux * fx + uy * fy
+        d_e += (1.0 - 0.5 * s_e) * 6.0 * uf
+        d_eps -= (1.0 - 0.5 * s_eps) * 6.0 * uf
+        d_qx -= (1.0 - 0.5 * s_q) * fx
+        d_qy -= (1.0 - 0.5 * s_q) * fy
+        d_pxx += (1.0 - 0.5 * s_nu) * 2.0 * (ux * fx - uy * fy)
+        d_pxy += (1.0 - 0.5 * s_nu) * (ux * fy + uy * fx)
+    d_e *= 1.0 / 36.0
+    d_eps *= 1.0 / 36.0
+    d_qx *= 1.0 / 12.0
+    d_qy *= 1.0 / 12.0
+    d_pxx *= 0.25
+    d_pxy *= 0.25
 
     axis = -d_e - 2.0 * d_eps
     diag = 2.0 * d_e + d_eps
-    cx = d_jx - 2.0 * d_qx
-    cy = d_jy - 2.0 * d_qy
-    dx = d_jx + d_qx
-    dy = d_jy + d_qy
+    cx = -2.0 * d_qx
+    cy = -2.0 * d_qy
+    dx = d_qx
+    dy = d_qy
+    if forced:
+        cx += fx * (1.0 / 6.0)
+        cy += fy * (1.0 / 6.0)
+        dx += fx * (1.0 / 6.0)
+        dy += fy * (1.0 / 6.0)
     axis_p = axis + d_pxx
     axis_m = axis - d_pxx
     diag_p = diag + d_pxy

@@ -19,11 +19,33 @@ from simulator.lbm._flags import KERNEL
 from simulator.lbm.collision import collide_node
 
 
+@njit(inline="always", **KERNEL)
+def _collide_row(a0, a1, a2, a3, a4, a5, a6, a7, a8, b0, b1, b2, b3, b4, b5, b6, b7, b8, nx,
+                 s_e, s_eps, s_q, s_nu, fx, fy, forced):
+    """Pull and collide one row: the a_i are the source rows each direction pulls from, the
+    b_i the destination row; ``forced`` a constant at each call (:func:`collide_node`)."""
+    for x in range(1, nx + 1):
+        g0, g1, g2, g3, g4, g5, g6, g7, g8 = collide_node(
+            a0[x], a1[x - 1], a2[x - 1], a3[x], a4[x + 1], a5[x + 1], a6[x + 1], a7[x],
+            a8[x - 1], s_e, s_eps, s_q, s_nu, fx, fy, forced)
+        b0[x] = g0
+        b1[x] = g1
+        b2[x] = g2
+        b3[x] = g3
+        b4[x] = g4
+        b5[x] = g5
+        b6[x] = g6
+        b7[x] = g7
+        b8[x] = g8
+
+
 @njit(parallel=True, **KERNEL)
 def stream_collide(f_src, f_dst, nx, s_e, s_eps, s_q, s_nu, fx, fy):
     """One LBM step on the interior ``1..ny, 1..nx`` of padded arrays ``f[9, ny+2, row]``;
-    writes the interior of ``f_dst``."""
+    writes the interior of ``f_dst``. A zero body force (fx = fy = 0) runs the collision
+    compiled without the forcing terms."""
     ny = f_src.shape[1] - 2
+    forced = fx != 0.0 or fy != 0.0
     for y in prange(1, ny + 1):
         # Row views: the pulled neighbour of direction i sits in row y - e_y[i], column x - e_x[i].
         a0 = f_src[0, y]
@@ -44,16 +66,9 @@ def stream_collide(f_src, f_dst, nx, s_e, s_eps, s_q, s_nu, fx, fy):
         b6 = f_dst[6, y]
         b7 = f_dst[7, y]
         b8 = f_dst[8, y]
-        for x in range(1, nx + 1):
-            g0, g1, g2, g3, g4, g5, g6, g7, g8 = collide_node(
-                a0[x], a1[x - 1], a2[x - 1], a3[x], a4[x + 1], a5[x + 1], a6[x + 1], a7[x],
-                a8[x - 1], s_e, s_eps, s_q, s_nu, fx, fy)
-            b0[x] = g0
-            b1[x] = g1
-            b2[x] = g2
-            b3[x] = g3
-            b4[x] = g4
-            b5[x] = g5
-            b6[x] = g6
-            b7[x] = g7
-            b8[x] = g8
+        if forced:
+            _collide_row(a0, a1, a2, a3, a4, a5, a6, a7, a8, b0, b1, b2, b3, b4, b5, b6, b7,
+                         b8, nx, s_e, s_eps, s_q, s_nu, fx, fy, True)
+        else:
+            _collide_row(a0, a1, a2, a3, a4, a5, a6, a7, a8, b0, b1, b2, b3, b4, b5, b6, b7,
+                         b8, nx, s_e, s_eps, s_q, s_nu, fx, fy, False)
