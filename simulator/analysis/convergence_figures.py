@@ -26,13 +26,25 @@ def _save(fig, path) -> Path:
 
 
 def fluid_figure(table: pd.DataFrame, path) -> Path:
-    """Error against wall time (log-log) of each fluid/coupling benchmark, with its order."""
+    """Error against wall time (log-log) of each fluid/coupling benchmark, with its order over
+    the levels above twice the reference's precision; the others open markers."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for name, g in table.groupby("benchmark"):
         g = g.sort_values("level")
-        order = fluid_convergence.observed_order(g["level"], g["error"])
-        label = f"{name} (order {order:.2f})" if math.isfinite(order) else f"{name} (round-off)"
+        precision = (g["reference_precision"] if "reference_precision" in g
+                     else pd.Series(0.0, index=g.index))
+        order = fluid_convergence.observed_order(g["level"], g["error"], precision)
+        if math.isfinite(order):
+            label = f"{name} (order {order:.2f})"
+        elif (precision > 0).any():
+            label = f"{name} (at the reference's precision)"
+        else:
+            label = f"{name} (round-off)"
         (line,) = ax.loglog(g["wall_time_s"], g["error"], "o-", label=label)
+        below = g["error"] <= 2.0 * precision
+        if (below & (precision > 0)).any():
+            ax.loglog(g["wall_time_s"][below], g["error"][below], "o", mfc="white",
+                      color=line.get_color())
         for _, r in g.iterrows():
             ax.annotate(f"{r['level']}", (r["wall_time_s"], r["error"]), fontsize=7,
                         textcoords="offset points", xytext=(3, 3), color=line.get_color())

@@ -17,10 +17,16 @@ compiles the kernels (so the wall time is the run's, not Numba's):
   (see tests/coupling/test_drag.py). Staircase bounce-back is first order in dx for a curved
   wall, but the error also oscillates with how the circle meets the lattice.
 - ``drag_interpolated``: the same with the interpolated bounce-back on the exact circle
-  (:mod:`simulator.coupling.exchange`), second order (tests/studies/test_square_array.py).
+  (:mod:`simulator.coupling.exchange`). Its error falls below the precision of the published
+  expansion by d/dx = 16 (:func:`simulator.studies.square_array.sangani_acrivos_precision`,
+  ~5e-4 here), so the reference, not the boundary, limits what this benchmark resolves.
+  Both drag benchmarks hold the cell Reynolds number fixed
+  (:data:`simulator.studies.square_array.RE_CELL`): at a fixed speed the drag's inertial part
+  grows with the box and reached 2e-4 at d/dx = 32.
 
 The observed order is the slope of log(error) against log(1/N) by least squares over the
-levels (NaN where the error sits at round-off).
+levels whose error lies above twice the reference's precision (``reference_precision`` of each
+row; the round-off of the float for the analytic references); NaN with fewer than two.
 """
 from __future__ import annotations
 
@@ -95,14 +101,24 @@ def poiseuille(n: int, tau: float = 0.8, u_max: float = 0.01) -> float:
 def steady_drag(d: int, tau: float = 1.0, boundary: str = "bounce_back"):
     """(drag (2,), body force g N_fluid, mu U, c) of a fixed disk (d nodes, gap one node)
     centred in a 4d periodic box under a body force, in steady state (lattice units; U the
-    superficial velocity, c the solid fraction of the hydrodynamic disk): 10 relaxation times
-    of :func:`simulator.studies.square_array.steady_flow` (a transient of e^-10 ~ 5e-5 of the
-    drag)."""
+    superficial velocity, c the solid fraction of the hydrodynamic disk): 20 relaxation times
+    of :func:`simulator.studies.square_array.steady_flow` (at 10 the transient left 6e-5 of
+    the drag at d = 32)."""
     L = 4 * d
     r_h = d / 2 - 1.0
-    flow = square_array.steady_flow(L, (L / 2, L / 2), r_h, boundary, tau,
-                                    g=1e-6 * (8 / d) ** 2, relax_times=10.0, start_steps=0)
-    return flow["drag"], flow["body"], flow["mu_u"], np.pi * r_h**2 / L**2
+    flow = square_array.steady_flow(L, (L / 2, L / 2), r_h, boundary, tau, relax_times=20.0,
+                                    start_steps=0)
+    return flow["drag"], flow["body"], flow["mu_u"], drag_solid_fraction(d)
+
+
+def drag_solid_fraction(d: int) -> float:
+    """The solid fraction of the drag benchmark's cell at d/dx = d."""
+    return float(np.pi * (d / 2 - 1.0) ** 2 / (4 * d) ** 2)
+
+
+def drag_precision(d: int) -> float:
+    """The reference's relative precision at the drag benchmark's solid fraction."""
+    return square_array.sangani_acrivos_precision(drag_solid_fraction(d))
 
 
 def drag(d: int, tau: float = 1.0, boundary: str = "bounce_back") -> float:
@@ -114,19 +130,25 @@ def drag(d: int, tau: float = 1.0, boundary: str = "bounce_back") -> float:
 
 BENCHMARKS = {"taylor_green": taylor_green, "poiseuille": poiseuille, "drag": drag,
               "drag_interpolated": partial(drag, boundary="interpolated")}
+#: relative precision of each benchmark's reference at a level (absent: an exact reference)
+PRECISION = {"drag": drag_precision, "drag_interpolated": drag_precision}
 
 
-def observed_order(levels, errors) -> float:
-    """Slope of log(error) against log(level) with the sign of an order (NaN at round-off)."""
+def observed_order(levels, errors, precision=None) -> float:
+    """Slope of log(error) against log(level) with the sign of an order, over the levels whose
+    error exceeds twice ``precision`` (per level; default none) and round-off (NaN with fewer
+    than two such levels)."""
     levels, errors = np.asarray(levels, float), np.asarray(errors, float)
-    ok = errors > ROUND_OFF
+    floor = np.zeros_like(errors) if precision is None else 2.0 * np.asarray(precision, float)
+    ok = (errors > ROUND_OFF) & (errors > floor)
     if ok.sum() < 2:
         return float("nan")
     return float(-np.polyfit(np.log(levels[ok]), np.log(errors[ok]), 1)[0])
 
 
 def run_benchmark(name: str, levels=None, progress=None) -> list[dict]:
-    """[{benchmark, level, error, wall_time_s}] for each level (after a compiling warm-up)."""
+    """[{benchmark, level, error, reference_precision, wall_time_s}] for each level (after a
+    compiling warm-up)."""
     fn = BENCHMARKS[name]
     levels = LEVELS[name] if levels is None else levels
     fn(min(levels))  # compile (and warm the cache) outside the timed runs
@@ -137,7 +159,9 @@ def run_benchmark(name: str, levels=None, progress=None) -> list[dict]:
         wall = time.perf_counter() - t0
         if not math.isfinite(err):
             raise FloatingPointError(f"{name} at level {level}: error is {err}")
-        rows.append(dict(benchmark=name, level=int(level), error=err, wall_time_s=wall))
+        precision = PRECISION[name](level) if name in PRECISION else 0.0
+        rows.append(dict(benchmark=name, level=int(level), error=err,
+                         reference_precision=precision, wall_time_s=wall))
         if progress:
             progress(f"{name} level {level}: error {err:.3e} in {wall:.2f} s")
     return rows

@@ -43,12 +43,28 @@ PLACEMENTS = ((0.0, 0.0), (0.25, 0.1), (0.5, 0.37))
 #: contact minus hydrodynamic radius of the mapped disk [nodes]: any value gives the same
 #: hydrodynamic disk, one node is the box scene's default
 GAP_LU = 1.0
+#: the cell Reynolds number U L / nu of the steady flows: the drag's inertial part grows like
+#: its square, ~5e-4 Re^2 relative on the centred disk (docs/records/square-array.md), so 0.03
+#: leaves it below 1e-6 at every size
+RE_CELL = 0.03
 
 
 def sangani_acrivos(c: float) -> float:
     """Drag coefficient F / (mu U) of a square array of cylinders at solid fraction c (Sangani &
     Acrivos 1982, the expansion to c^3)."""
-    return 4 * np.pi / (-0.5 * np.log(c) - 0.738 + c - 0.887 * c**2 + 2.039 * c**3)
+    return 4 * np.pi / _expansion(c)
+
+
+def _expansion(c):
+    return -0.5 * np.log(c) - 0.738 + c - 0.887 * c**2 + 2.039 * c**3
+
+
+def sangani_acrivos_precision(c: float) -> float:
+    """Relative precision of :func:`sangani_acrivos` as published: its three coefficients are
+    given to three decimals, so each is known to +-5e-4, which moves the denominator by up to
+    5e-4 (1 + c^2 + c^3) (the truncation at c^4 is far smaller below c ~ 0.1). A computed drag
+    closer to the expansion than this is not more accurate than it can tell."""
+    return float(5e-4 * (1 + c**2 + c**3) / _expansion(c))
 
 
 def box_side(d_h: float, c: float) -> int:
@@ -72,8 +88,8 @@ def steady_flow(L: int, centre, r_h: float, boundary: str = "bounce_back", tau: 
     nu = rel.nu_lu
     c = math.pi * r_h**2 / L**2
     k_estimate = sangani_acrivos(min(c, REFERENCE_MAX_C))
-    if g is None:  # U ~ 1e-3 at d_h = 8 and less above: Stokes regime (Re ~ 0.01), low Mach
-        g = 1e-3 * k_estimate * nu * (1 - c) / L**2
+    if g is None:  # U L / nu = RE_CELL at every L: the Stokes drag, inertia kept below ~1e-6
+        g = RE_CELL * k_estimate * nu**2 * (1 - c) / L**3
     bed = fixed.FixedBed.build(Fluid(rel, boundaries=make_boundaries(), force_lu=(g, 0.0)), L, L,
                                [list(centre)], [r_h + GAP_LU], gap_lu=GAP_LU,
                                interpolated=is_interpolated(boundary))

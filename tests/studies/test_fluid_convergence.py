@@ -31,10 +31,25 @@ def test_observed_order_of_synthetic_errors():
     assert math.isnan(fc.observed_order(levels, np.full(4, 1e-14)))  # round-off: no order
 
 
+def test_the_order_leaves_out_levels_within_the_references_precision():
+    """4e-3, 1e-3 then 2e-4 against a reference known to 2e-4: the last level is within twice
+    the precision and would bend a second order to 2.3; without the first two, no order."""
+    levels, errors = np.array([8, 16, 32]), np.array([4e-3, 1e-3, 2e-4])
+    assert fc.observed_order(levels, errors, np.full(3, 2e-4)) == pytest.approx(2.0)
+    assert fc.observed_order(levels, errors) == pytest.approx(2.16, abs=0.01)
+    assert math.isnan(fc.observed_order(levels, errors, np.full(3, 1e-3)))
+
+
+def test_the_drag_references_precision_is_that_of_its_published_digits():
+    # 5e-4 on a denominator of ~1.0 at the benchmark's c ~ 0.03-0.04
+    assert 4e-4 < fc.drag_precision(8) < fc.drag_precision(32) < 7e-4
+
+
 def test_run_benchmark_times_each_level_and_refuses_non_finite(monkeypatch):
     rows = fc.run_benchmark("poiseuille", levels=(4, 8))
     assert [r["level"] for r in rows] == [4, 8]
     assert all(r["wall_time_s"] > 0 and r["error"] < fc.ROUND_OFF for r in rows)
+    assert all(r["reference_precision"] == 0.0 for r in rows)  # an exact reference
     monkeypatch.setitem(fc.BENCHMARKS, "poiseuille", lambda n: float("nan"))
     with pytest.raises(FloatingPointError, match="poiseuille at level 4"):
         fc.run_benchmark("poiseuille", levels=(4,))

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from simulator.studies import square_array as sq
-from simulator.studies.fluid_convergence import observed_order
 
 
 def summary(d_h, c, boundary):
@@ -40,18 +39,21 @@ def test_the_staircase_disk_changes_drag_with_its_placement_the_interpolated_one
     assert stair["spread"] > 0.02
 
 
-def test_interpolated_drag_converges_at_second_order_or_faster():
-    """c = 0.05 (the expansion's truncation ~1e-5 there), d_h = 6, 8, 12, 16: measured mean errors
-    -0.45 %, -0.35 %, -0.056 %, -0.035 %, a least-squares order of 2.9; accept 1.5 ... 4 (a
-    first-order boundary, as the staircase's radius error, gives ~1; the staircase's own errors
-    at c = 0.1 do not even fall monotonically: +2.9 %, +1.9 %, +0.2 %, +0.8 % at d_h = 6, 12,
-    24, 32)."""
-    rows = [summary(d_h, 0.05, "interpolated") for d_h in (6, 8, 12, 16)]
-    errors = [r["error_mean"] for r in rows]
-    order = observed_order([r["d_h"] for r in rows], np.abs(errors))
-    print(f"errors {np.round(errors, 5)}, order {order:.2f}")
-    assert 1.5 < order < 4.0
-    assert max(abs(e) for e in errors) < 0.01
+def test_interpolated_drag_converges_to_the_reference_within_its_precision():
+    """c = 0.05, d_h = 6, 8, 12, 16. The expansion's coefficients are published to three
+    decimals, which leaves it a relative precision of 0.062 % at c = 0.05
+    (sq.sangani_acrivos_precision). Measured: mean errors -0.45 %, -0.35 %, -0.056 %, -0.035 %
+    (docs/records/square-array.md): from d_h = 12 the boundary's error is within that
+    precision, so against this reference its order is not measurable past d_h = 8. Accept < 1 %
+    at d_h = 6, 8 and < 2 precisions at 12, 16; the staircase's +0.2 % at d_h = 16 (3.2
+    precisions) fails the second."""
+    precision = sq.sangani_acrivos_precision(0.05)
+    assert 5e-4 < precision < 8e-4
+    rows = {d_h: summary(d_h, 0.05, "interpolated") for d_h in (6, 8, 12, 16)}
+    errors = {d_h: r["error_mean"] for d_h, r in rows.items()}
+    print(f"errors {errors}, precision {precision:.2e}")
+    assert abs(errors[6]) < 0.01 and abs(errors[8]) < 0.01
+    assert abs(errors[12]) < 2 * precision and abs(errors[16]) < 2 * precision
 
 
 def test_drag_balances_the_body_force_and_the_fluid_keeps_its_mass():
