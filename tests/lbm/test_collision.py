@@ -47,8 +47,10 @@ def test_equilibrium_moments_are_those_of_eq_A7():
 
 @pytest.mark.parametrize("rel", [Relaxation.mrt(0.505), Relaxation.mrt(1.7, s_e=1.19, s_eps=1.4),
                                  Relaxation.bgk(0.8)])
-@pytest.mark.parametrize("force", [(0.0, 0.0), (1e-3, -2e-3)])
+@pytest.mark.parametrize("force", [(0.0, 0.0), (1e-3, -2e-3), (0.0, 1e-3)])
 def test_fused_kernel_equals_matrix_reference(rel, force):
+    """Both compiled collisions: without a force (no forcing terms) and with one, also a force
+    along y alone (the kernel's switch reads both components)."""
     rng = np.random.default_rng(1)
     ny, nx = 5, 7
     fi = fields.equilibrium(1 + 0.01 * rng.standard_normal((ny, nx)), 0.05 * rng.standard_normal((ny, nx)),
