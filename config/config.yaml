@@ -23,8 +23,8 @@ gallery: [eta0.001_gd0.56_s50_r2.5, eta0.5_gd1.1_s50_r2.5, eta0.1_gd2.8_s50_r0.5
 resources:
   simulate_runtime_min: 60
   simulate_mem_mb: 2000
-studies: false       # true: the convergence and stability studies run too (about a third more
-                     # one-core time) and appear in the report; alone: `snakemake --cores 2
+studies: false       # true: the convergence and stability studies run too (about half the
+                     # campaign's one-core time more) and appear in the report; alone: `snakemake --cores 2
                      # convergence stability`, then `snakemake --report results/report.html
                      # --config studies=true` (the report holds what the default target reaches)
 ladder: false        # true: the ladder toward the paper's configuration runs too (config/ladder.yaml,
