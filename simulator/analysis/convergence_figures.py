@@ -41,8 +41,8 @@ def fluid_figure(table: pd.DataFrame, path) -> Path:
         else:
             label = f"{name} (round-off)"
         (line,) = ax.loglog(g["wall_time_s"], g["error"], "o-", label=label)
-        below = g["error"] <= 2.0 * precision
-        if (below & (precision > 0)).any():
+        below = ~fluid_convergence.resolved(g["error"], precision) & (precision > 0).values
+        if below.any():
             ax.loglog(g["wall_time_s"][below], g["error"][below], "o", mfc="white",
                       color=line.get_color())
         for _, r in g.iterrows():
@@ -62,7 +62,6 @@ def shear_figure(assessed: pd.DataFrame, path) -> Path:
     boundary (solid lines: the default, dashed with open markers: another), with twice the
     statistical band as error bars (a bar that crosses zero: error below the noise); labels
     give d/dx."""
-    assessed = shear_convergence.with_boundary(assessed)
     ok = assessed[assessed["status"] == "ok"]
     cases = sorted(ok["case"].unique()) or ["(none ran)"]
     fig, axes = plt.subplots(len(cases), 3, figsize=(12, 3.6 * len(cases)), squeeze=False)

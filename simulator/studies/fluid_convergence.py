@@ -22,7 +22,7 @@ compiles the kernels (so the wall time is the run's, not Numba's):
   ~5e-4 here), so the reference, not the boundary, limits what this benchmark resolves.
   Both drag benchmarks hold the cell Reynolds number fixed
   (:data:`simulator.studies.square_array.RE_CELL`): at a fixed speed the drag's inertial part
-  grows with the box and reached 2e-4 at d/dx = 32.
+  would grow with the box (docs/records/square-array.md).
 
 The observed order is the slope of log(error) against log(1/N) by least squares over the
 levels whose error lies above twice the reference's precision (``reference_precision`` of each
@@ -102,8 +102,8 @@ def steady_drag(d: int, tau: float = 1.0, boundary: str = "bounce_back"):
     """(drag (2,), body force g N_fluid, mu U, c) of a fixed disk (d nodes, gap one node)
     centred in a 4d periodic box under a body force, in steady state (lattice units; U the
     superficial velocity, c the solid fraction of the hydrodynamic disk): 20 relaxation times
-    of :func:`simulator.studies.square_array.steady_flow` (at 10 the transient left 6e-5 of
-    the drag at d = 32)."""
+    of :func:`simulator.studies.square_array.steady_flow` (what 10 left of the transient:
+    docs/records/square-array.md)."""
     L = 4 * d
     r_h = d / 2 - 1.0
     flow = square_array.steady_flow(L, (L / 2, L / 2), r_h, boundary, tau, relax_times=20.0,
@@ -134,13 +134,21 @@ BENCHMARKS = {"taylor_green": taylor_green, "poiseuille": poiseuille, "drag": dr
 PRECISION = {"drag": drag_precision, "drag_interpolated": drag_precision}
 
 
+def resolved(errors, precision=None) -> np.ndarray:
+    """Per level: the error lies above round-off and above twice the reference's relative
+    ``precision`` (per level; default none), so that it measures the method, not the
+    reference."""
+    errors = np.asarray(errors, float)
+    floor = np.zeros_like(errors) if precision is None else 2.0 * np.asarray(precision, float)
+    return (errors > ROUND_OFF) & (errors > floor)
+
+
 def observed_order(levels, errors, precision=None) -> float:
     """Slope of log(error) against log(level) with the sign of an order, over the levels whose
     error exceeds twice ``precision`` (per level; default none) and round-off (NaN with fewer
     than two such levels)."""
     levels, errors = np.asarray(levels, float), np.asarray(errors, float)
-    floor = np.zeros_like(errors) if precision is None else 2.0 * np.asarray(precision, float)
-    ok = (errors > ROUND_OFF) & (errors > floor)
+    ok = resolved(errors, precision)
     if ok.sum() < 2:
         return float("nan")
     return float(-np.polyfit(np.log(levels[ok]), np.log(errors[ok]), 1)[0])

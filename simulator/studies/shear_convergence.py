@@ -171,11 +171,6 @@ def scatter_of(row, q: str, floor) -> float:
     return value if math.isfinite(value) else 0.0
 
 
-def with_boundary(table: pd.DataFrame) -> pd.DataFrame:
-    """``table`` with a ``boundary`` column (the default boundary where it has none)."""
-    return table if "boundary" in table else table.assign(boundary=DEFAULT_BOUNDARY)
-
-
 def assess(table: pd.DataFrame, floor=None) -> pd.DataFrame:
     """Adds, per quantity, ``{q}_reference``, ``{q}_order``, ``{q}_error``, ``{q}_band`` and
     ``{q}_resolved`` (see the module docstring) to the steady rows that ran, each boundary a
@@ -183,7 +178,7 @@ def assess(table: pd.DataFrame, floor=None) -> pd.DataFrame:
     the default boundary at the same level and averaging, with ``{q}_vs_default_band`` (both
     sems); ``floor``: the campaign's run-to-run scatter
     (:class:`simulator.analysis.scatter.Floor`, None: none)."""
-    table = with_boundary(table).copy()
+    table = table.assign(boundary=DEFAULT_BOUNDARY) if "boundary" not in table else table.copy()
     if "steady" in table:
         table.loc[(table["status"] == "ok") & (table["steady"] == 0), "status"] = "unsteady"
     ok = table[table["status"] == "ok"].copy()
@@ -230,12 +225,11 @@ def compare_boundaries(assessed: pd.DataFrame) -> pd.DataFrame:
 
 def cheapest_unresolved(assessed: pd.DataFrame, default_d_over_dx: float,
                         averaging: str = "long") -> pd.DataFrame:
-    """Per (case, size, boundary): the cheapest d/dx whose mu, phi and Im errors all lie within
+    """On :func:`assess`'s table, per (case, size, boundary): the cheapest d/dx whose mu, phi and Im errors all lie within
     ``Z_RESOLVED`` statistical bands of the boundary's reference, with its wall time, beside
     the campaign's default d/dx, its wall time, whether the default is within the bands too,
     and a note saying why the default does or does not follow the study."""
     rows = []
-    assessed = with_boundary(assessed)
     ok = assessed[(assessed["status"] == "ok") & (assessed["averaging"] == averaging)]
     for (case, size, boundary), g in ok.groupby(["case", "size", "boundary"]):
         within = g[[bool((g.loc[i, [q + "_resolved" for q in QUANTITIES]] == 0).all())

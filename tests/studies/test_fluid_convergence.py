@@ -33,7 +33,7 @@ def test_observed_order_of_synthetic_errors():
 
 def test_the_order_leaves_out_levels_within_the_references_precision():
     """4e-3, 1e-3 then 2e-4 against a reference known to 2e-4: the last level is within twice
-    the precision and would bend a second order to 2.3; without the first two, no order."""
+    the precision and would bend a second order to 2.16; without the first two, no order."""
     levels, errors = np.array([8, 16, 32]), np.array([4e-3, 1e-3, 2e-4])
     assert fc.observed_order(levels, errors, np.full(3, 2e-4)) == pytest.approx(2.0)
     assert fc.observed_order(levels, errors) == pytest.approx(2.16, abs=0.01)
