@@ -169,8 +169,8 @@ def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, in
     fj = f[j, y, x]
     wall = 6.0 * w_j * rho0 * (ex_j * ubx + ey_j * uby)
     if interpolated and t != 0.5:
-        fo = (fj + (1.0 - 2.0 * t) / (1.0 + 2.0 * t) * (f[j, yb, xb] - f[q, y, x])
-              - 2.0 / (1.0 + 2.0 * t) * wall)
+        inv = 1.0 / (1.0 + 2.0 * t)  # one division, as soon as t is known (critical path)
+        fo = fj + ((1.0 - 2.0 * t) * (f[j, yb, xb] - f[q, y, x]) - 2.0 * wall) * inv
     else:
         fo = fj - wall
     f[q, y + ey_j, x + ex_j] = fo
