@@ -105,8 +105,11 @@ def bounce_back_links(f, nx, owner, pos, vel, omega, r_h, link_start, link_y, li
         m_sum = 0.0
         for k in range(link_start[g], link_start[g + 1]):
             j = link_dir[k]
-            dpx, dpy, dt, dm = _bounce(f, link_y[k], link_x[k], opp[j], j, ex[j], ey[j], w[j], g,
-                                       nx, pos, vel, omega, rho0, gi, interpolated, r_h, owner)
+            y = link_y[k]
+            x = link_x[k]
+            dpx, dpy, dt, dm = _bounce(f, y, x, opp[j], j, ex[j], ey[j], w[j], g, nx, pos, vel,
+                                       omega, rho0, gi, interpolated, r_h,
+                                       owner[y - ey[j], x - ex[j]])
             fx_sum += dpx
             fy_sum += dpy
             t_sum += dt
@@ -120,7 +123,7 @@ def bounce_back_links(f, nx, owner, pos, vel, omega, r_h, link_start, link_y, li
 # --------------------------------------------------------------------------- the fused step
 @njit(inline="always", error_model="numpy")
 def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, interpolated, r_h,
-            owner):
+            o_behind):
     """The link (x, j) of fluid node (y, x) into the node x + e_j of grain g, j = opp(q): write
     the population f_q that x pulls from the slot of x + e_j (raw, unwrapped: a halo column at
     the x edge) and return the link's (dP_x, dP_y, torque, mass).
@@ -136,8 +139,8 @@ def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, in
     which is the halfway rule at t = 1/2 and, with the MRT's Lambda = 3/16, gives a wall whose
     place does not depend on the viscosity (unlike the linear rule of Bouzidi et al. 2001:
     docs/records/square-array.md). Where x -
-    e_j is not a fluid node of the interior (a one-node gap, another grain, a wall row) the
-    halfway rule is used. Both read only post-collision values of fluid nodes, which no link
+    e_j is not a fluid node of the interior (a one-node gap, another grain, a wall row: its
+    owner ``o_behind`` is a grain, or its row a halo row) the halfway rule is used. Both read only post-collision values of fluid nodes, which no link
     overwrites: links can be done in any order. Exchange, whatever gave f_q: dP = (e_j - gi
     u_b) f*_j + (e_j + gi u_b) f_q (gi = 0: classical, exactly what the fluid loses through the
     link in the stream; gi = 1: Wen et al. 2014), torque with the lever arm to the wall point,
@@ -149,14 +152,9 @@ def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, in
         dyn = y - 0.5 - pos[g, 1]
         t = wall_fraction(dxn, dyn, ex_j, ey_j, r_h[g])
         if t != 0.5:  # the interpolation needs the second fluid node behind x
-            ny = owner.shape[0] - 2
             yb = y - ey_j
-            xb = x - ex_j
-            if xb < 1:
-                xb += nx
-            elif xb > nx:
-                xb -= nx
-            if yb < 1 or yb > ny or owner[yb, xb] >= 0:
+            xb = x - ex_j  # raw: a halo column holds the periodic image (of f and the owner)
+            if yb < 1 or yb > f.shape[1] - 2 or o_behind >= 0:
                 t = 0.5  # no second fluid node behind x: the halfway rule
         rx = dxn + t * ex_j
         ry = dyn + t * ey_j
@@ -253,42 +251,42 @@ def bounce_back_owned(f, nx, owner, pos, vel, omega, r_h, rho0, gi, interpolated
                 s0 = 0.0
                 if o1 >= 0:
                     link = _bounce(f, y, x, 1, 5, -1, 0, 1 / 9, o1, nx, pos, vel, omega, rho0, gi,
-                                  interpolated, r_h, owner)
+                                  interpolated, r_h, o5)
                     run = _gather(acc, run, o1, link)
                     s0 += share[o1]
                 if o2 >= 0:
                     link = _bounce(f, y, x, 2, 6, -1, -1, 1 / 36, o2, nx, pos, vel, omega, rho0, gi,
-                                  interpolated, r_h, owner)
+                                  interpolated, r_h, o6)
                     run = _gather(acc, run, o2, link)
                     s0 += share[o2]
                 if o3 >= 0:
                     link = _bounce(f, y, x, 3, 7, 0, -1, 1 / 9, o3, nx, pos, vel, omega, rho0, gi,
-                                  interpolated, r_h, owner)
+                                  interpolated, r_h, o7)
                     run = _gather(acc, run, o3, link)
                     s0 += share[o3]
                 if o4 >= 0:
                     link = _bounce(f, y, x, 4, 8, 1, -1, 1 / 36, o4, nx, pos, vel, omega, rho0, gi,
-                                  interpolated, r_h, owner)
+                                  interpolated, r_h, o8)
                     run = _gather(acc, run, o4, link)
                     s0 += share[o4]
                 if o5 >= 0:
                     link = _bounce(f, y, x, 5, 1, 1, 0, 1 / 9, o5, nx, pos, vel, omega, rho0, gi,
-                                  interpolated, r_h, owner)
+                                  interpolated, r_h, o1)
                     run = _gather(acc, run, o5, link)
                     s0 += share[o5]
                 if o6 >= 0:
                     link = _bounce(f, y, x, 6, 2, 1, 1, 1 / 36, o6, nx, pos, vel, omega, rho0, gi,
-                                  interpolated, r_h, owner)
+                                  interpolated, r_h, o2)
                     run = _gather(acc, run, o6, link)
                     s0 += share[o6]
                 if o7 >= 0:
                     link = _bounce(f, y, x, 7, 3, 0, 1, 1 / 9, o7, nx, pos, vel, omega, rho0, gi,
-                                  interpolated, r_h, owner)
+                                  interpolated, r_h, o3)
                     run = _gather(acc, run, o7, link)
                     s0 += share[o7]
                 if o8 >= 0:
                     link = _bounce(f, y, x, 8, 4, -1, 1, 1 / 36, o8, nx, pos, vel, omega, rho0, gi,
-                                  interpolated, r_h, owner)
+                                  interpolated, r_h, o4)
                     run = _gather(acc, run, o8, link)
                     s0 += share[o8]
                 f[0, y, x] += s0
