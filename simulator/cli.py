@@ -34,6 +34,7 @@ BENCHMARKS = {
     "lbm": "simulator.bench.lbm",
     "dem": "simulator.bench.dem",
     "coupled": "simulator.bench.coupled",
+    "rates": "simulator.bench.rates",
 }
 
 

@@ -3,6 +3,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 
 def test_bench_lbm_prints_json_with_the_documented_keys():
     out = subprocess.run([sys.executable, "-m", "simulator", "bench", "lbm", "--nx", "32", "--ny", "24",
@@ -19,3 +21,19 @@ def test_bench_lbm_refuses_too_few_repetitions():
     proc = subprocess.run([sys.executable, "-m", "simulator", "bench", "lbm", "--reps", "2"],
                           capture_output=True, text=True)
     assert proc.returncode != 0 and "at least 5" in proc.stderr
+
+
+def test_bench_rates_writes_each_rate_with_its_command_and_the_net_coupled_rate(tmp_path):
+    out = tmp_path / "rates.json"
+    subprocess.run([sys.executable, "-m", "simulator", "bench", "rates", "--quick", "--write",
+                    str(out), "--json"], check=True, capture_output=True, text=True)
+    data = json.loads(out.read_text())
+    assert data["quick"] is True  # what check refuses: these are not a machine's rates
+    fixed = data["coupled_step_fixed_s"]["value"]
+    assert fixed > 0
+    for point in data["coupled_mlups"]:
+        assert point["command"].startswith("python -m simulator bench coupled ")
+        # the net rate: the step less the small scene's fixed cost, per node
+        assert point["mlups"] == pytest.approx(point["nodes"] / (point["step_s"] - fixed) / 1e6)
+    assert [p["d_over_dx"] for p in data["coupled_mlups"]] == [8.0, 12.0]
+    assert data["fluid_mlups"]["value"] > 0 and data["particle_steps_per_s"]["value"] > 0

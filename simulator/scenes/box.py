@@ -360,8 +360,10 @@ def check(cfg: Config) -> str:
                      f"{lat.units.dt_si:.4g} s, tau = {lat.tau:.4f}, Mach(u_max) = {lat.mach:.4f}")
         lines.append("margins: " + ", ".join(f"{k} = {v:.4g}" for k, v in lat.margins.items()))
         # a fixed bed's step is the coupled one without DEM and move: the coupled rate bounds it
+        grains_d = [2 * g.radius / cfg.dx for g in cfg.grains]
         cost_s += cost.lattice_seconds(cfg.nx * cfg.ny, steps,
-                                       coupled=b.kind in ("coupled", "fixed"))
+                                       coupled=b.kind in ("coupled", "fixed"),
+                                       d_over_dx=float(np.mean(grains_d)) if grains_d else 8.0)
     if b.kind in ("coupled", "fixed"):
         m = _mapping(b)
         solid_start = solid_lists(m)[0]

@@ -35,8 +35,8 @@ def preview(case: Case) -> dict:
     refusal (StabilityError) when the case is outside the window.
 
     The column height is :func:`planned_column_height` (``run`` uses the compacted or
-    stretched height, a few percent different); the cost uses the coupled rate of
-    :mod:`simulator.scenes.cost` (DEM included)."""
+    stretched height, a few percent different); the cost uses the measured coupled rate of
+    :mod:`simulator.scenes.cost` at the case's d/dx (DEM included)."""
     ph, m, run = case.physical, case.material, case.run
     phi0, column = start_phi(case), planned_column_height(case)
     lat, ny, nx, height = plan_lattice(case, column)
@@ -44,7 +44,8 @@ def preview(case: Case) -> dict:
     mass = ph.rho_s * math.pi * ph.d_mean**2 / 4  # mean grain, per unit depth
     t_c = ct.contact_duration(m.stiffness_ratio * ph.sigma_s, 0.5 * mass, m.restitution)
     steps = planned_steps(case, dt)
-    seconds = cost.lattice_seconds(nx * ny, steps, coupled=True)
+    seconds = cost.lattice_seconds(nx * ny, steps, coupled=True,
+                                   d_over_dx=case.resolution.d_over_dx)
     return dict(scene="shear_cell", case=case.key, n_grains=case.setup.n_grains,
                 d_over_dx=case.resolution.d_over_dx, length_x_d=case.setup.length_x_d,
                 fluid_height_m=height, column_height_m=column, start_phi=phi0, nx=nx, ny=ny,
