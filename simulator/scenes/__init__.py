@@ -47,6 +47,13 @@ def load_scene(path: str | Path):
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as err:
         raise ConfigError(f"{path}: not valid YAML: {_yaml_problem(err)}") from err
+    if isinstance(data, dict) and "scene" not in data and {"cases", "results"} <= set(data):
+        results = data["results"]
+        raise ConfigError(
+            f"{path}: a campaign configuration (snakemake --configfile), not a scene file: "
+            f"check one of its cases, written by `snakemake {results}/cases/CASE/case.yaml "
+            f"--cores 1 --configfile {path}` (CASE = eta<eta_f>_gd<gamma_dot>_s<sigma_s>_r<"
+            f"density_ratio> of a row of {data['cases']}, e.g. eta0.1_gd2.8_s50_r2.5)")
     if not isinstance(data, dict) or "scene" not in data:
         raise ConfigError(f"{path}: missing key 'scene' (one of {sorted(SCENES)})")
     data = dict(data)
