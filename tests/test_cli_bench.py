@@ -25,10 +25,11 @@ def test_bench_lbm_refuses_too_few_repetitions():
 
 def test_bench_rates_writes_each_rate_with_its_command_and_the_net_coupled_rate(tmp_path):
     out = tmp_path / "rates.json"
-    subprocess.run([sys.executable, "-m", "simulator", "bench", "rates", "--quick", "--write",
-                    str(out), "--json"], check=True, capture_output=True, text=True)
+    subprocess.run([sys.executable, "-m", "simulator", "bench", "rates", "--quick", "--rounds",
+                    "1", "--write", str(out), "--json"], check=True, capture_output=True, text=True)
     data = json.loads(out.read_text())
     assert data["quick"] is True  # what check refuses: these are not a machine's rates
+    assert len(data["rounds"]) == 1
     fixed = data["coupled_step_fixed_s"]["value"]
     assert fixed > 0
     for point in data["coupled_mlups"]:
@@ -37,3 +38,5 @@ def test_bench_rates_writes_each_rate_with_its_command_and_the_net_coupled_rate(
         assert point["mlups"] == pytest.approx(point["nodes"] / (point["step_s"] - fixed) / 1e6)
     assert [p["d_over_dx"] for p in data["coupled_mlups"]] == [8.0, 12.0]
     assert data["fluid_mlups"]["value"] > 0 and data["particle_steps_per_s"]["value"] > 0
+    assert data["interpolated_cost"]["value"] > 0
+    assert "--boundary both" in data["interpolated_cost"]["command"]

@@ -6,14 +6,18 @@ One thread, medians of ``--reps`` repetitions each:
 
 - ``fluid``: ``bench lbm`` at 1024 x 1024 (the pure MRT step out of cache, as a run's lattice);
 - ``coupled``: ``bench coupled`` at the campaign's lattice (80 x 220 nodes, d/dx = 8) and on
-  the same scene at d/dx = 32 (320 x 880): the step's time at two resolutions;
+  the same scene at d/dx = 32 (320 x 880): the step's time at two resolutions; at d/dx = 8
+  with both grain boundaries (``--boundary both``): ``interpolated_cost``, the interpolated
+  step's time over the staircase's;
 - ``coupled_fixed``: ``bench coupled`` on a scene of a few grains on 16 x 40 nodes: the part of a
   step that does not grow with the lattice (kernel calls, Python), subtracted from the two above
   to give their time per node;
 - ``dem``: ``bench dem`` (400 grains): free grain-steps per second.
 
-Each entry keeps the command that measured it, so that the file says where every rate comes
-from; ``version`` and ``measured_utc`` say when. ``--quick`` shrinks every scene (for the test of
+The whole set runs ``--rounds`` times (3: a shared machine drifts by tens of percent within a
+minute); each figure is the median over the rounds (the coupled rates from the median step
+times), and ``rounds`` keeps every round's figures. Each entry keeps the command that measured
+it, so that the file says where every rate comes from; ``version`` and ``measured_utc`` say when. ``--quick`` shrinks every scene (for the test of
 this command: the rates it writes are not a machine's).
 """
 from __future__ import annotations
@@ -25,6 +29,8 @@ import platform
 import shlex
 from pathlib import Path
 
+import numpy as np
+
 from simulator import __version__
 from simulator.bench import coupled, dem, lbm
 
@@ -32,7 +38,8 @@ from simulator.bench import coupled, dem, lbm
 FULL = {
     "fluid": (lbm, "lbm", "--nx 1024 --ny 1024 --threads 1 --reps {reps} --seconds 0.5"),
     "coupled_8": (coupled, "coupled",
-                  "--nx 80 --ny 220 --steps 300 --threads 1 --reps {reps} --d-over-dx 8"),
+                  "--nx 80 --ny 220 --steps 300 --threads 1 --reps {reps} --d-over-dx 8 "
+                  "--boundary both"),
     "coupled_32": (coupled, "coupled",
                    "--nx 80 --ny 220 --steps 30 --threads 1 --reps {reps} --d-over-dx 32"),
     "coupled_fixed": (coupled, "coupled",
@@ -42,7 +49,8 @@ FULL = {
 QUICK = {
     "fluid": (lbm, "lbm", "--nx 64 --ny 64 --threads 1 --reps {reps} --seconds 0.01"),
     "coupled_8": (coupled, "coupled",
-                  "--nx 40 --ny 60 --steps 5 --threads 1 --reps {reps} --d-over-dx 8"),
+                  "--nx 40 --ny 60 --steps 5 --threads 1 --reps {reps} --d-over-dx 8 "
+                  "--boundary both"),
     "coupled_32": (coupled, "coupled",
                    "--nx 40 --ny 60 --steps 5 --threads 1 --reps {reps} --d-over-dx 12"),
     "coupled_fixed": (coupled, "coupled",
@@ -53,6 +61,8 @@ QUICK = {
 
 def add_arguments(p):
     p.add_argument("--reps", type=int, default=5, help="repetitions of each benchmark (>= 5)")
+    p.add_argument("--rounds", type=int, default=3,
+                   help="runs of the whole set (odd); each figure is the median round's")
     p.add_argument("--write", default=None,
                    help="write the rates there too (check reads simulator/scenes/rates.json)")
     p.add_argument("--quick", action="store_true",
@@ -71,36 +81,60 @@ def _coupled_step_s(result: dict) -> float:
     return result["nx"] * result["ny"] / (result["coupled_mlups"] * 1e6)
 
 
+def _round(plan: dict, reps: int) -> tuple[dict, dict]:
+    """One run of every benchmark of ``plan``: (its figures, each figure's command)."""
+    measured = {key: _measure(module, name, argv.format(reps=reps))
+                for key, (module, name, argv) in plan.items()}
+    figures = {"fluid_mlups": measured["fluid"][0]["mlups"],
+               "coupled_step_fixed_s": _coupled_step_s(measured["coupled_fixed"][0]),
+               "interpolated_cost": measured["coupled_8"][0]["cost_interpolated"],
+               "particle_steps_per_s": measured["dem"][0]["particle_steps_per_s"]}
+    commands = {"fluid_mlups": measured["fluid"][1],
+                "coupled_step_fixed_s": measured["coupled_fixed"][1],
+                "interpolated_cost": measured["coupled_8"][1],
+                "particle_steps_per_s": measured["dem"][1]}
+    for key in ("coupled_8", "coupled_32"):
+        r, cmd = measured[key]
+        figures[key] = {"d_over_dx": r["d_over_dx"], "step_s": _coupled_step_s(r),
+                        "nodes": r["nx"] * r["ny"], "grains": r["grains"]}
+        commands[key] = cmd
+    return figures, commands
+
+
 def run(args) -> dict:
     if args.reps < 5:
         raise SystemExit(f"--reps={args.reps}: a median needs at least 5 repetitions")
+    if args.rounds < 1 or args.rounds % 2 == 0:
+        raise SystemExit(f"--rounds={args.rounds}: give an odd number >= 1 (the median round)")
     plan = QUICK if args.quick else FULL
-    measured = {key: _measure(module, name, argv.format(reps=args.reps))
-                for key, (module, name, argv) in plan.items()}
-    fluid, fluid_cmd = measured["fluid"]
-    fixed, fixed_cmd = measured["coupled_fixed"]
-    fixed_s = _coupled_step_s(fixed)
+    rounds = []
+    for _ in range(args.rounds):
+        figures, commands = _round(plan, args.reps)
+        rounds.append(figures)
+
+    def median(key, inner=None):
+        return float(np.median([r[key] if inner is None else r[key][inner] for r in rounds]))
+
+    fixed_s = median("coupled_step_fixed_s")
     points = []
     for key in ("coupled_8", "coupled_32"):
-        r, cmd = measured[key]
-        nodes = r["nx"] * r["ny"]
-        per_node_s = (_coupled_step_s(r) - fixed_s) / nodes
-        if not per_node_s > 0:
-            raise SystemExit(f"{key}: its step ({_coupled_step_s(r):.3g} s) is no longer than the "
-                             f"fixed cost ({fixed_s:.3g} s) of the small scene: rerun on a "
-                             "quieter machine")
-        points.append({"d_over_dx": r["d_over_dx"], "mlups": 1e-6 / per_node_s,
-                       "step_s": _coupled_step_s(r), "nodes": nodes, "grains": r["grains"],
-                       "command": cmd})
-    grains, dem_cmd = measured["dem"]
+        step_s, nodes = median(key, "step_s"), rounds[0][key]["nodes"]
+        if not step_s > fixed_s:
+            raise SystemExit(f"{key}: its step ({step_s:.3g} s) is no longer than the fixed cost "
+                             f"({fixed_s:.3g} s) of the small scene: rerun on a quieter machine")
+        points.append({"d_over_dx": rounds[0][key]["d_over_dx"],
+                       "mlups": nodes / (step_s - fixed_s) / 1e6, "step_s": step_s,
+                       "nodes": nodes, "grains": rounds[0][key]["grains"],
+                       "command": commands[key]})
     rates = {
         "benchmark": "rates", "version": __version__, "quick": bool(args.quick),
         "measured_utc": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%MZ"),
         "cpu": platform.processor() or platform.machine(), "threads": 1,
-        "fluid_mlups": {"value": fluid["mlups"], "command": fluid_cmd},
-        "coupled_step_fixed_s": {"value": fixed_s, "command": fixed_cmd},
+        **{key: {"value": median(key), "command": commands[key]}
+           for key in ("fluid_mlups", "coupled_step_fixed_s", "interpolated_cost",
+                       "particle_steps_per_s")},
         "coupled_mlups": points,
-        "particle_steps_per_s": {"value": grains["particle_steps_per_s"], "command": dem_cmd},
+        "rounds": rounds,
     }
     if args.write:
         Path(args.write).write_text(json.dumps(rates, indent=2) + "\n")

@@ -363,7 +363,8 @@ def check(cfg: Config) -> str:
         grains_d = [2 * g.radius / cfg.dx for g in cfg.grains]
         cost_s += cost.lattice_seconds(cfg.nx * cfg.ny, steps,
                                        coupled=b.kind in ("coupled", "fixed"),
-                                       d_over_dx=float(np.mean(grains_d)) if grains_d else 8.0)
+                                       d_over_dx=float(np.mean(grains_d)) if grains_d else 8.0,
+                                       interpolated=is_interpolated(cfg.boundary))
     if b.kind in ("coupled", "fixed"):
         m = _mapping(b)
         solid_start = solid_lists(m)[0]

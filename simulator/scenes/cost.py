@@ -8,7 +8,8 @@ on, every rate with the command that measured it). A coupled step is estimated a
 
 t_fixed the step of a scene of a few grains (what does not grow with the lattice), R the coupled
 update rate net of it (DEM sub-steps, move, exchange included), interpolated linearly in
-log(d/dx) between the measured resolutions and held at the nearest one outside them. The rates
+log(d/dx) between the measured resolutions and held at the nearest one outside them; with the
+interpolated grain boundary the step is the staircase's times the measured cost ratio. The rates
 are those of the campaign's packing (Phi ~ 0.8): dilute boxes run faster, so they are
 over-estimated. An estimate is an order of magnitude: machines are shared, and a slow day runs
 at a third of the measured rates; ``check --time-steps`` times a case's own step instead.
@@ -30,11 +31,13 @@ REMEDY = "rerun: python -m simulator bench rates --write simulator/scenes/rates.
 class Rates:
     """One file's rates (one core): ``fluid_mlups`` the pure fluid step, ``coupled_fixed_s``
     the fixed cost of a coupled step [s], ``coupled`` ((d/dx, net coupled MLUPS), ...) in
-    increasing d/dx, ``particle_steps_per_s`` the DEM's free grain-steps per second."""
+    increasing d/dx, ``interpolated_cost`` the interpolated boundary's step over the
+    staircase's, ``particle_steps_per_s`` the DEM's free grain-steps per second."""
 
     fluid_mlups: float
     coupled_fixed_s: float
     coupled: tuple[tuple[float, float], ...]
+    interpolated_cost: float
     particle_steps_per_s: float
     version: str
     measured_utc: str
@@ -64,6 +67,8 @@ def load(path: Path = RATES_FILE) -> Rates:
                       coupled_fixed_s=positive("coupled_step_fixed_s",
                                                data["coupled_step_fixed_s"]["value"]),
                       coupled=tuple(points),
+                      interpolated_cost=positive("interpolated_cost",
+                                                 data["interpolated_cost"]["value"]),
                       particle_steps_per_s=positive("particle_steps_per_s",
                                                     data["particle_steps_per_s"]["value"]),
                       version=str(data["version"]), measured_utc=str(data["measured_utc"]))
@@ -92,12 +97,14 @@ def coupled_mlups(d_over_dx: float, rates: Rates | None = None) -> float:
     return points[-1][1]
 
 
-def lattice_seconds(nodes: int, steps: int, coupled: bool, d_over_dx: float = 8.0) -> float:
+def lattice_seconds(nodes: int, steps: int, coupled: bool, d_over_dx: float = 8.0,
+                    interpolated: bool = False) -> float:
     """Estimated one-core seconds of ``steps`` lattice steps on ``nodes`` nodes (``coupled``:
-    with grains of diameter ``d_over_dx`` nodes)."""
+    with grains of diameter ``d_over_dx`` nodes, ``interpolated``: and that boundary)."""
     r = measured()
     if coupled:
-        return steps * (r.coupled_fixed_s + nodes / (coupled_mlups(d_over_dx, r) * 1e6))
+        step_s = r.coupled_fixed_s + nodes / (coupled_mlups(d_over_dx, r) * 1e6)
+        return steps * step_s * (r.interpolated_cost if interpolated else 1.0)
     return nodes * steps / (r.fluid_mlups * 1e6)
 
 
@@ -111,6 +118,7 @@ def rates_text() -> str:
     r = measured()
     coupled = ", ".join(f"{mlups:.3g} at d/dx {d:g}" for d, mlups in r.coupled)
     return (f"fluid {r.fluid_mlups:.3g} MLUPS, coupled {coupled} MLUPS + "
-            f"{1e3 * r.coupled_fixed_s:.2g} ms per step, DEM {r.particle_steps_per_s:.2g} "
+            f"{1e3 * r.coupled_fixed_s:.2g} ms per step (x {r.interpolated_cost:.3g} with the "
+            f"interpolated boundary), DEM {r.particle_steps_per_s:.2g} "
             f"grain-steps/s; measured by `bench rates` with {r.version} at {r.measured_utc}, "
             f"{RATES_FILE.name}")

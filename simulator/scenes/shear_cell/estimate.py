@@ -10,6 +10,7 @@ import numpy as np
 
 from simulator import runner
 from simulator.coupling import step as coupled
+from simulator.coupling.boundary import Boundary
 from simulator.dem import contacts as ct
 from simulator.dem.integrate import DEFAULT_DT_FRACTION
 from simulator.dem.particles import FREE
@@ -36,7 +37,7 @@ def preview(case: Case) -> dict:
 
     The column height is :func:`planned_column_height` (``run`` uses the compacted or
     stretched height, a few percent different); the cost uses the measured coupled rate of
-    :mod:`simulator.scenes.cost` at the case's d/dx (DEM included)."""
+    :mod:`simulator.scenes.cost` at the case's d/dx and boundary (DEM included)."""
     ph, m, run = case.physical, case.material, case.run
     phi0, column = start_phi(case), planned_column_height(case)
     lat, ny, nx, height = plan_lattice(case, column)
@@ -45,7 +46,8 @@ def preview(case: Case) -> dict:
     t_c = ct.contact_duration(m.stiffness_ratio * ph.sigma_s, 0.5 * mass, m.restitution)
     steps = planned_steps(case, dt)
     seconds = cost.lattice_seconds(nx * ny, steps, coupled=True,
-                                   d_over_dx=case.resolution.d_over_dx)
+                                   d_over_dx=case.resolution.d_over_dx,
+                                   interpolated=case.resolution.boundary is Boundary.INTERPOLATED)
     return dict(scene="shear_cell", case=case.key, n_grains=case.setup.n_grains,
                 d_over_dx=case.resolution.d_over_dx, length_x_d=case.setup.length_x_d,
                 fluid_height_m=height, column_height_m=column, start_phi=phi0, nx=nx, ny=ny,
