@@ -17,8 +17,9 @@ One thread, medians of ``--reps`` repetitions each:
 The whole set runs ``--rounds`` times (3: a shared machine drifts by tens of percent within a
 minute); each figure is the median over the rounds (the coupled rates from the median step
 times), and ``rounds`` keeps every round's figures. Each entry keeps the command that measured
-it, so that the file says where every rate comes from; ``version`` and ``measured_utc`` say when. ``--quick`` shrinks every scene (for the test of
-this command: the rates it writes are not a machine's).
+it, so that the file says where every rate comes from; ``version`` and ``measured_utc`` say
+when. ``--quick`` shrinks every scene (for the test of this command: the rates it writes are
+not a machine's).
 """
 from __future__ import annotations
 
@@ -34,43 +35,44 @@ import numpy as np
 from simulator import __version__
 from simulator.bench import coupled, dem, lbm
 
-#: (benchmark module, its name, its arguments) of each rate; the quick ones only for tests
+#: the benchmark modules, by the name ``bench`` gives them
+MODULES = {"lbm": lbm, "coupled": coupled, "dem": dem}
+#: (benchmark, its arguments) of each rate; the quick ones only for tests
 FULL = {
-    "fluid": (lbm, "lbm", "--nx 1024 --ny 1024 --threads 1 --reps {reps} --seconds 0.5"),
-    "coupled_8": (coupled, "coupled",
-                  "--nx 80 --ny 220 --steps 300 --threads 1 --reps {reps} --d-over-dx 8 "
-                  "--boundary both"),
-    "coupled_32": (coupled, "coupled",
-                   "--nx 80 --ny 220 --steps 30 --threads 1 --reps {reps} --d-over-dx 32"),
-    "coupled_fixed": (coupled, "coupled",
-                      "--nx 16 --ny 40 --steps 1000 --threads 1 --reps {reps} --d-over-dx 8"),
-    "dem": (dem, "dem", "--grains 400 --steps 20000 --threads 1 --repeat {reps}"),
+    "fluid": ("lbm", "--nx 1024 --ny 1024 --threads 1 --reps {reps} --seconds 0.5"),
+    "coupled_8": ("coupled", "--nx 80 --ny 220 --steps 300 --threads 1 --reps {reps} "
+                             "--d-over-dx 8 --boundary both"),
+    "coupled_32": ("coupled", "--nx 80 --ny 220 --steps 30 --threads 1 --reps {reps} "
+                              "--d-over-dx 32"),
+    "coupled_fixed": ("coupled", "--nx 16 --ny 40 --steps 1000 --threads 1 --reps {reps} "
+                                 "--d-over-dx 8"),
+    "dem": ("dem", "--grains 400 --steps 20000 --threads 1 --repeat {reps}"),
 }
 QUICK = {
-    "fluid": (lbm, "lbm", "--nx 64 --ny 64 --threads 1 --reps {reps} --seconds 0.01"),
-    "coupled_8": (coupled, "coupled",
-                  "--nx 40 --ny 60 --steps 5 --threads 1 --reps {reps} --d-over-dx 8 "
-                  "--boundary both"),
-    "coupled_32": (coupled, "coupled",
-                   "--nx 40 --ny 60 --steps 5 --threads 1 --reps {reps} --d-over-dx 12"),
-    "coupled_fixed": (coupled, "coupled",
-                      "--nx 16 --ny 40 --steps 5 --threads 1 --reps {reps} --d-over-dx 8"),
-    "dem": (dem, "dem", "--grains 50 --steps 200 --threads 1 --repeat {reps}"),
+    "fluid": ("lbm", "--nx 64 --ny 64 --threads 1 --reps {reps} --seconds 0.01"),
+    "coupled_8": ("coupled", "--nx 40 --ny 60 --steps 5 --threads 1 --reps {reps} "
+                             "--d-over-dx 8 --boundary both"),
+    "coupled_32": ("coupled", "--nx 40 --ny 60 --steps 5 --threads 1 --reps {reps} "
+                              "--d-over-dx 12"),
+    "coupled_fixed": ("coupled", "--nx 16 --ny 40 --steps 5 --threads 1 --reps {reps} "
+                                 "--d-over-dx 8"),
+    "dem": ("dem", "--grains 50 --steps 200 --threads 1 --repeat {reps}"),
 }
 
 
 def add_arguments(p):
     p.add_argument("--reps", type=int, default=5, help="repetitions of each benchmark (>= 5)")
     p.add_argument("--rounds", type=int, default=3,
-                   help="runs of the whole set (odd); each figure is the median round's")
+                   help="runs of the whole set (odd); each figure is its median over them")
     p.add_argument("--write", default=None,
                    help="write the rates there too (check reads simulator/scenes/rates.json)")
     p.add_argument("--quick", action="store_true",
                    help="tiny scenes, for testing this command (not a machine's rates)")
 
 
-def _measure(module, name: str, argv: str) -> tuple[dict, str]:
-    """``module.run`` on ``argv`` parsed by the module's own options; (its result, the command)."""
+def _measure(name: str, argv: str) -> tuple[dict, str]:
+    """Benchmark ``name`` on ``argv`` parsed by its own options; (its result, the command)."""
+    module = MODULES[name]
     parser = argparse.ArgumentParser(prog=f"bench {name}")
     module.add_arguments(parser)
     result = module.run(parser.parse_args(shlex.split(argv)))
@@ -83,8 +85,7 @@ def _coupled_step_s(result: dict) -> float:
 
 def _round(plan: dict, reps: int) -> tuple[dict, dict]:
     """One run of every benchmark of ``plan``: (its figures, each figure's command)."""
-    measured = {key: _measure(module, name, argv.format(reps=reps))
-                for key, (module, name, argv) in plan.items()}
+    measured = {key: _measure(name, argv.format(reps=reps)) for key, (name, argv) in plan.items()}
     figures = {"fluid_mlups": measured["fluid"][0]["mlups"],
                "coupled_step_fixed_s": _coupled_step_s(measured["coupled_fixed"][0]),
                "interpolated_cost": measured["coupled_8"][0]["cost_interpolated"],
@@ -105,7 +106,7 @@ def run(args) -> dict:
     if args.reps < 5:
         raise SystemExit(f"--reps={args.reps}: a median needs at least 5 repetitions")
     if args.rounds < 1 or args.rounds % 2 == 0:
-        raise SystemExit(f"--rounds={args.rounds}: give an odd number >= 1 (the median round)")
+        raise SystemExit(f"--rounds={args.rounds}: give an odd number >= 1 (for the median)")
     plan = QUICK if args.quick else FULL
     rounds = []
     for _ in range(args.rounds):
