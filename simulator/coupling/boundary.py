@@ -3,7 +3,7 @@
 ``bounce_back``: the halfway rule, the wall at every boundary link's midpoint (the disk seen as
 the staircase of its solid nodes). ``interpolated``: the wall where the link meets the circle
 of radius r_h (:func:`wall_fraction`), for the interpolated bounce-back of
-:func:`simulator.coupling.exchange._bounce`.
+:func:`simulator.coupling.owner_scan._bounce`.
 """
 from __future__ import annotations
 

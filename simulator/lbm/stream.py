@@ -6,7 +6,7 @@
 by the boundaries; the kernel reads it and writes the interior of ``f_dst``. No boundary logic
 runs inside the loop: walls and periodicity live in the halo (:mod:`simulator.lbm.boundaries`),
 and moving grains in the slots of their solid nodes that fluid nodes pull
-(:func:`simulator.coupling.exchange.bounce_back_owned`).
+(:func:`simulator.coupling.owner_scan.bounce_back_owned`).
 
 Moving grains need no option: their solid nodes run through the same kernel (what they pull
 is read by no fluid node but through the slots the grains wrote), because a test in the loop

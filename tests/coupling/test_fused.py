@@ -1,4 +1,5 @@
-"""The fused step (bounce-back inside the stream-collide kernel) against the link-list path."""
+"""The fused step (the owner scan of simulator.coupling.owner_scan before the stream-collide
+kernel) against the link-list path."""
 import dataclasses
 
 import numpy as np

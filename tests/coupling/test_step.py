@@ -39,7 +39,7 @@ def test_free_grains_and_fluid_conserve_momentum_through_collisions(average, bou
     pair by pair, and the force still in transit is counted (see momentum_lu): the total must
     hold to round-off, ~1e-13 of P0 after sums of ~1e4 terms of order 1. The interpolated
     boundary writes other values into the links, but the classical exchange is still what the
-    fluid loses through them (simulator.coupling.exchange._bounce): the same bound holds."""
+    fluid loses through them (simulator.coupling.owner_scan._bounce): the same bound holds."""
     c, s = box([[13.3, 24.2], [24.2, 24.9], [19.4, 12.0]], [5.0, 5.5, 5.0], 3.0, ny=48, nx=48,
                vel_lu=[[0.04, 0.0], [-0.03, 0.0], [0.0, 0.03]], average=average,
                boundary=boundary)
