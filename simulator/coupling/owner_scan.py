@@ -41,17 +41,15 @@ def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, in
     loses through the link in the stream; gi = 1: Wen et al. 2014), torque with the lever arm
     to the wall point, mass f_q - f*_j (the correction of :mod:`simulator.coupling.refill`
     returns it)."""
-    yb = y
-    xb = x
     if interpolated:
         dxn = nearest_image(x - 0.5 - pos[g, 0], nx)
         dyn = y - 0.5 - pos[g, 1]
         t = wall_fraction(dxn, dyn, ex_j, ey_j, r_h[g])
-        if t != 0.5:  # the interpolation needs the second fluid node behind x
-            yb = y - ey_j
-            xb = x - ex_j  # raw: a halo column holds the periodic image (of f and the owner)
-            if yb < 1 or yb > f.shape[1] - 2 or o_behind >= 0:
-                t = 0.5  # no second fluid node behind x: the halfway rule
+        yb = y - ey_j
+        behind_is_fluid = (yb >= 1) & (yb <= f.shape[1] - 2) & (o_behind < 0)
+        # no second fluid node behind x: t = 1/2, where the interpolation below is exactly the
+        # halfway rule (a select, not a branch: which links fall back is unpredictable)
+        t = t if behind_is_fluid else 0.5
         rx = dxn + t * ex_j
         ry = dyn + t * ey_j
     else:
@@ -62,9 +60,11 @@ def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, in
     uby = vel[g, 1] + omega[g] * rx
     fj = f[j, y, x]
     wall = 6.0 * w_j * rho0 * (ex_j * ubx + ey_j * uby)
-    if interpolated and t != 0.5:
+    if interpolated:
         inv = 1.0 / (1.0 + 2.0 * t)  # one division, as soon as t is known (critical path)
-        fo = fj + ((1.0 - 2.0 * t) * (f[j, yb, xb] - f[q, y, x]) - 2.0 * wall) * inv
+        # x - e_j raw: rows 0 and ny + 1 and the halo columns are inside f, so the read is valid
+        # even where it is not used (t = 1/2 multiplies it by zero)
+        fo = fj + ((1.0 - 2.0 * t) * (f[j, yb, x - ex_j] - f[q, y, x]) - 2.0 * wall) * inv
     else:
         fo = fj - wall
     f[q, y + ey_j, x + ex_j] = fo
