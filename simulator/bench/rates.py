@@ -5,10 +5,12 @@ reads them (``--write simulator/scenes/rates.json``).
 One thread, medians of ``--reps`` repetitions each:
 
 - ``fluid``: ``bench lbm`` at 1024 x 1024 (the pure MRT step out of cache, as a run's lattice);
-- ``coupled``: ``bench coupled`` at the campaign's lattice (80 x 220 nodes, d/dx = 8) and on
-  the same scene at d/dx = 32 (320 x 880): the step's time at two resolutions; at d/dx = 8
-  with both grain boundaries (``--boundary both``): ``interpolated_cost``, the interpolated
-  step's time over the staircase's;
+- ``coupled``: ``bench coupled`` at the campaign's lattice (80 x 220 nodes, d/dx = 8) and at
+  d/dx = 32 on a cell twice as long and high (640 x 1760 nodes, 1062 grains: the paper's
+  lattice is 680 x 2848, and at that size the populations live in memory, not in the caches,
+  which makes each node dearer): the step's time at two resolutions; at d/dx = 8 with both
+  grain boundaries (``--boundary both``): ``interpolated_cost``, the interpolated step's time
+  over the staircase's;
 - ``coupled_fixed``: ``bench coupled`` on a scene of a few grains on 16 x 40 nodes: the part of a
   step that does not grow with the lattice (kernel calls, Python), subtracted from the two above
   to give their time per node;
@@ -42,7 +44,7 @@ FULL = {
     "fluid": ("lbm", "--nx 1024 --ny 1024 --threads 1 --reps {reps} --seconds 0.5"),
     "coupled_8": ("coupled", "--nx 80 --ny 220 --steps 300 --threads 1 --reps {reps} "
                              "--d-over-dx 8 --boundary both"),
-    "coupled_32": ("coupled", "--nx 80 --ny 220 --steps 30 --threads 1 --reps {reps} "
+    "coupled_32": ("coupled", "--nx 160 --ny 440 --steps 20 --threads 1 --reps {reps} "
                               "--d-over-dx 32"),
     "coupled_fixed": ("coupled", "--nx 16 --ny 40 --steps 1000 --threads 1 --reps {reps} "
                                  "--d-over-dx 8"),
