@@ -35,8 +35,9 @@ def _bounce(f, y, x, q, j, ex_j, ey_j, w_j, g, nx, pos, vel, omega, rho0, gi, in
     place does not depend on the viscosity (unlike the linear rule of Bouzidi et al. 2001:
     docs/records/square-array.md). Where x - e_j is not a fluid node of the interior (a
     one-node gap, another grain, a wall row: its owner ``o_behind`` is a grain, or its row a
-    halo row) the halfway rule is used. Both read only post-collision values of fluid nodes,
-    which no link overwrites: links can be done in any order. Exchange, whatever gave f_q:
+    halo row) the halfway rule is used (t = 1/2: the value read there is multiplied by zero).
+    Both use only post-collision values of fluid nodes, which no link overwrites: links can be
+    done in any order. Exchange, whatever gave f_q:
     dP = (e_j - gi u_b) f*_j + (e_j + gi u_b) f_q (gi = 0: classical, exactly what the fluid
     loses through the link in the stream; gi = 1: Wen et al. 2014), torque with the lever arm
     to the wall point, mass f_q - f*_j (the correction of :mod:`simulator.coupling.refill`
