@@ -7,10 +7,11 @@
 # Cost of one case: write its case file (snakemake --configfile config/paper.yaml
 # results/paper/cases/<case>/case.yaml), then python -m simulator check on it (with
 # --time-steps 1000 --threads T it times the case's own step where it runs); the most viscous
-# (eta2.5_gd1.4_s50_r2.5: 680 x 3009 nodes, tau at its bound 5, 2.3e6 steps for 10.5 strains)
-# comes to ~1.2e5 one-core seconds at check's fixed rates, up to ~3.4e5 if it runs to 30
-# strains (timed on one thread: 1.1e5 and 3.3e5, 42 MLUPS; the viscous eta0.1_gd2.8_s50_r2.5
-# 40-45 MLUPS: benchmarks/coupled.md, "The move by bands").
+# (eta2.5_gd1.4_s50_r2.5: 680 x 3055 nodes, tau at its bound 5, 2.3e6 steps for 10.5 strains)
+# comes to ~8e4 one-core seconds at the rates check reads (simulator/scenes/rates.json), up to
+# ~2.4e5 if it runs to 30 strains (timed on one thread: 8.4e4 and 2.4e5, 57 MLUPS; the viscous
+# eta0.1_gd2.8_s50_r2.5 4.1e4 planned, 50 MLUPS: benchmarks/README.md, "The rates check
+# estimates from").
 # Before a campaign, the ladder (config/ladder.yaml, snakemake ladder) measures how mu, Phi and
 # alpha_v move from d/dx = 8 toward 34 with the paper's one-node gap, at a few cases.
 results: results/paper
