@@ -49,9 +49,8 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from simulator.coupling.band import solid_lists
 from simulator.coupling.mapping import KERNEL, Mapping, map_grains, nearest_image
 from simulator.coupling.owner_scan import SCAN_BLOCKS, _bounce, bounce_back_owned
 from simulator.laps import no_lap
@@ -89,6 +88,23 @@ def fill_solid_equilibrium(f, nx, pos, vel, omega, solid_start, solid_y, solid_x
             x = solid_x[m]
             ux, uy, _, _ = solid_velocity(g, y, x, nx, pos, vel, omega)
             set_equilibrium(f, y, x, rho_solid, ux, uy, ex, ey, w)
+
+
+@njit(parallel=True, **KERNEL)
+def fill_solid_owned(f, nx, owner, pos, vel, omega, rho_solid):
+    """:func:`fill_solid_equilibrium` on every interior node that ``owner`` gives a grain,
+    found by one pass over the owner map, rows in parallel (no node lists: their scan of each
+    grain's box cost more than the fill, and the fill in row order writes each plane in
+    sequence). The lattice's EX, EY, W are read as globals: Numba freezes them into constants,
+    so that the nine directions unroll with their e_q known."""
+    ny = f.shape[1] - 2
+    for y in prange(1, ny + 1):
+        row = owner[y]
+        for x in range(1, nx + 1):
+            g = row[x]
+            if g >= 0:
+                ux, uy, _, _ = solid_velocity(g, y, x, nx, pos, vel, omega)
+                set_equilibrium(f, y, x, rho_solid, ux, uy, EX, EY, W)
 
 
 @njit(**KERNEL)
@@ -234,8 +250,9 @@ def fill_solid(state: "solver.FluidState", grains: MovingGrains) -> None:
     moving wall next to a fluid node). Not needed by the steps themselves; ~ one solid fill, so
     run it where the state is read, not every step (left unfilled, the bounced slots mixed into
     old states reached |rho - 1| = 0.12 on a solid node in tests/coupling/test_acceptance.py)."""
-    fill_solid_equilibrium(state.f, state.nx, grains.pos_lu, grains.vel_lu, grains.omega_lu,
-                           *solid_lists(grains.mapping), grains.rho_solid, EX, EY, W)
+    m = grains.mapping
+    fill_solid_owned(state.f, state.nx, m.owner, grains.pos_lu, grains.vel_lu, grains.omega_lu,
+                     grains.rho_solid)
 
 
 def hydrodynamic_forces(grains: MovingGrains) -> tuple[np.ndarray, np.ndarray]:

@@ -1,6 +1,6 @@
 """Instability detection: a NaN, a density excursion or a Mach excursion stops the run.
 
-The scan is one pass over the interior; call it every few steps (cost ~ one tenth of a step).
+The scan is one parallel pass over the interior; call it every few steps.
 It reports the first offending node so the error can name the step, the location and the
 quantity instead of leaving garbage in the output.
 """
@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+import numpy as np
+from numba import njit, prange
 
 from simulator.lbm.lattice import CS2
 
@@ -29,29 +30,64 @@ class InstabilityError(RuntimeError):
 
 
 # No fastmath here: the scan must see NaNs, which fastmath's no-NaN flag would let LLVM drop.
+@njit(inline="always", error_model="numpy")
+def _moments(f, y, x):
+    """(rho, j_x, j_y) of node (y, x)."""
+    rho = 0.0
+    for q in range(9):
+        rho += f[q, y, x]
+    jx = f[1, y, x] + f[2, y, x] - f[4, y, x] - f[5, y, x] - f[6, y, x] + f[8, y, x]
+    jy = f[2, y, x] + f[3, y, x] + f[4, y, x] - f[6, y, x] - f[7, y, x] - f[8, y, x]
+    return rho, jx, jy
+
+
 @njit(cache=True, error_model="numpy")
-def scan(f, nx, rho_dev_max, mach_max):
-    """Return (kind, y, x, value) of the first bad interior node, kind == OK if none."""
+def _first_in_row(f, y, nx, rho_dev_max, mach_max):
+    """(kind, x, value) of the first bad node of row y, kind == OK if none: per node a
+    non-finite population first, then the density, then the Mach number."""
+    cs = math.sqrt(CS2)
+    for x in range(1, nx + 1):
+        for q in range(9):
+            v = f[q, y, x]
+            if not math.isfinite(v):
+                return NAN, x, v
+        rho, jx, jy = _moments(f, y, x)
+        dev = abs(rho - 1.0)
+        if dev > rho_dev_max:
+            return DENSITY, x, dev
+        mach = math.sqrt(jx * jx + jy * jy) / rho / cs
+        if mach > mach_max:
+            return MACH, x, mach
+    return OK, -1, 0.0
+
+
+@njit(parallel=True, cache=True, error_model="numpy")
+def _bad_rows(f, nx, rho_dev_max, mach_max, bad):
+    """bad[y] = 1 where row y holds a node that :func:`_first_in_row` reports, else 0: a
+    non-finite population makes rho non-finite, so one test on rho stands for the nine on the
+    populations, and the loop has no exit (rows in parallel, each row's loop vectorised)."""
     ny = f.shape[1] - 2
     cs = math.sqrt(CS2)
-    for y in range(1, ny + 1):
+    for y in prange(1, ny + 1):
+        hit = False
         for x in range(1, nx + 1):
-            rho = 0.0
-            jx = 0.0
-            jy = 0.0
-            for q in range(9):
-                v = f[q, y, x]
-                if not math.isfinite(v):
-                    return NAN, y - 1, x - 1, v
-                rho += v
-            jx = f[1, y, x] + f[2, y, x] - f[4, y, x] - f[5, y, x] - f[6, y, x] + f[8, y, x]
-            jy = f[2, y, x] + f[3, y, x] + f[4, y, x] - f[6, y, x] - f[7, y, x] - f[8, y, x]
+            rho, jx, jy = _moments(f, y, x)
             dev = abs(rho - 1.0)
-            if dev > rho_dev_max:
-                return DENSITY, y - 1, x - 1, dev
             mach = math.sqrt(jx * jx + jy * jy) / rho / cs
-            if mach > mach_max:
-                return MACH, y - 1, x - 1, mach
+            hit |= (not math.isfinite(rho)) | (dev > rho_dev_max) | (mach > mach_max)
+        bad[y] = 1 if hit else 0
+
+
+def scan(f, nx, rho_dev_max, mach_max):
+    """Return (kind, y, x, value) of the first bad interior node in row-major order (as
+    :func:`_first_in_row` judges a node; y, x from 0), kind == OK if none: the rows are
+    flagged in one parallel pass, then the first flagged row is searched node by node."""
+    bad = np.zeros(f.shape[1], dtype=np.uint8)
+    _bad_rows(f, nx, rho_dev_max, mach_max, bad)
+    for y in np.flatnonzero(bad):
+        kind, x, value = _first_in_row(f, y, nx, rho_dev_max, mach_max)
+        if kind != OK:
+            return kind, int(y) - 1, x - 1, value
     return OK, -1, -1, 0.0
 
 

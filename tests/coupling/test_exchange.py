@@ -2,12 +2,16 @@
 import numpy as np
 import pytest
 
-from simulator.coupling.exchange import (MovingGrains, hydrodynamic_forces,
-                                         with_grains)
+from simulator.coupling import step as cs
+from simulator.coupling.band import solid_lists
+from simulator.coupling.exchange import (MovingGrains, fill_solid, fill_solid_equilibrium,
+                                         hydrodynamic_forces, with_grains)
 from simulator.lbm import fields
 from simulator.lbm.boundaries import make_boundaries
 from simulator.lbm.collision import Relaxation
+from simulator.lbm.lattice import EX, EY, W
 from simulator.lbm.solver import Fluid, FluidState, step
+from ._scenes import box
 
 
 def uniform_state(ny, nx, ux=0.0, uy=0.0):
@@ -111,3 +115,30 @@ def test_with_grains_puts_the_grains_last_and_replaces_old_ones():
     other = MovingGrains.build([[11.0, 10.0]], [5.0], 20, 20, galilean_invariant=True, gap_lu=1.0)
     again = with_grains(fluid, other)
     assert again.boundaries[-1] is other and len(again.boundaries) == len(fluid.boundaries)
+
+
+def test_the_solid_fill_from_the_owner_map_is_the_fill_over_each_grains_nodes():
+    """fill_solid (one pass over the owner map) writes on every solid node exactly what
+    fill_solid_equilibrium writes over the grains' node lists (the same expression per node:
+    bitwise), and nothing on a fluid node; a moved grain's band mapping (no lists kept) and a
+    grain across the periodic edge included. A node missed or a wrong grain's velocity fails."""
+    c, s = box([[3.0, 12.3], [20.4, 11.8]], [5.2, 4.6], 2.0, ny=26, nx=30,
+               vel_lu=[[0.01, -0.004], [-0.006, 0.002]])
+    s.dem.particles.omega[:] = [0.3, -0.2]
+    s = cs.advance(c, s, 30)  # the grains move: the mapping is now the band move's
+    g = s.grains
+    assert g.mapping.band is not None
+    rng = np.random.default_rng(1)
+    f0 = rng.random(s.fluid.f.shape)
+    by_lists = f0.copy()
+    fill_solid_equilibrium(by_lists, s.fluid.nx, g.pos_lu, g.vel_lu, g.omega_lu,
+                           *solid_lists(g.mapping), g.rho_solid, EX, EY, W)
+    s.fluid.f[...] = f0
+    fill_solid(s.fluid, g)
+    assert np.array_equal(s.fluid.f, by_lists)
+    solid = g.mapping.owner[1:-1, 1:-1] >= 0
+    assert solid.sum() > 50 and np.all(g.omega_lu != 0)
+    nx = s.fluid.nx
+    fi, f0i = s.fluid.f[:, 1:-1, 1:nx + 1], f0[:, 1:-1, 1:nx + 1]
+    assert np.array_equal(fi[:, ~solid], f0i[:, ~solid])
+    assert not np.any(fi[:, solid] == f0i[:, solid])
