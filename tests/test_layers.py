@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "simulator"
 
 #: bottom to top; a unit may import units of its own layer or below, never above
 LAYERS = (
-    {"config", "rheology", "io", "laps", "__init__"},
+    {"config", "rheology", "io", "laps", "frozen", "__init__"},
     {"lbm", "dem", "runner", "interrupt", "outdir", "threads"},
     {"units"},
     {"coupling"},

@@ -48,7 +48,6 @@ near each grain's circle for the fused step's (:mod:`simulator.coupling.band`).
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 from numba import njit
@@ -56,9 +55,10 @@ from numba import njit
 from simulator.coupling.exchange import MovingGrains, set_equilibrium, solid_velocity
 from simulator.coupling.band import (KEY_SLACK_LU, band_fits, build_band, change_owner,
                                       column_offset, inside, rebuild)
-from simulator.coupling.mapping import (KERNEL, Mapping, _box, _positions, clear_solid,
+from simulator.coupling.mapping import (KERNEL, _box, _positions, clear_solid,
                                          mapping_from, moved_grains, relink, set_owner,
                                          wrap_index)
+from simulator.frozen import evolve
 from simulator.lbm.lattice import EX, EY, W
 
 _UNCOVERED = -2  # transient owner mark of a node uncovered by this move, until its refill
@@ -398,14 +398,13 @@ def _move_band(grains: MovingGrains, f, nx, pos, vel, omega, conserve_mass):
         f, nx, old.owner, pos, vel, omega, old.r_h, band.start, band.count, band.node_y,
         band.node_x, band.key, band.ref, band.reach, band.width, band.link_count, band.pair_y,
         band.pair_x, band.pair_g, band.n_pairs, grains.mass_lu, grains.rho_solid, conserve_mass)
-    band = replace(band, pair_y=pair_y, pair_x=pair_x, pair_g=pair_g, n_pairs=int(n_pairs))
+    band = evolve(band, pair_y=pair_y, pair_x=pair_x, pair_g=pair_g, n_pairs=int(n_pairs))
     none = np.empty(0, dtype=np.int64)
-    new = Mapping(owner=old.owner, solid_y=none, solid_x=none, solid_start=none, link_y=none,
-                  link_x=none, link_dir=none, link_start=link_start, links=False, r_h=old.r_h,
-                  gap_lu=old.gap_lu, conflicts=int(n_pairs), ref_pos=band.ref,
-                  margin=band.width - band.reach, moved=changed, band=band)
-    moved_to = replace(grains, mapping=new, pos_lu=pos, vel_lu=vel, omega_lu=omega,
-                       share_lu=share)
+    new = evolve(old, solid_y=none, solid_x=none, solid_start=none, link_y=none, link_x=none,
+                 link_dir=none, link_start=link_start, links=False, conflicts=int(n_pairs),
+                 ref_pos=band.ref, margin=band.width - band.reach, moved=changed, band=band)
+    moved_to = evolve(grains, mapping=new, pos_lu=pos, vel_lu=vel, omega_lu=omega,
+                      share_lu=share)
     return moved_to, impulse, angular, int(n_cov), int(n_unc)
 
 
@@ -439,6 +438,6 @@ def move_grains(grains: MovingGrains, f: np.ndarray, nx: int, pos_lu, vel_lu, om
         old.solid_start, old.solid_y, old.solid_x, old.link_start, old.link_y, old.link_x,
         old.link_dir, grains.mass_lu, grains.rho_solid, old.links, conserve_mass)
     new = mapping_from(old.owner, old.r_h, old.gap_lu, old.links, ref_pos, margin, moved, listed)
-    moved_to = replace(grains, mapping=new, pos_lu=pos, vel_lu=vel, omega_lu=omega,
-                       share_lu=share)
+    moved_to = evolve(grains, mapping=new, pos_lu=pos, vel_lu=vel, omega_lu=omega,
+                      share_lu=share)
     return moved_to, impulse, angular, int(n_cov), int(n_unc)
