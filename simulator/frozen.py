@@ -1,8 +1,8 @@
 """A frozen dataclass with some fields changed, for the states a step rebuilds every step.
 
 ``dataclasses.replace`` builds the copy through ``__init__``: one frozen ``__setattr__`` per
-field and the class's ``__post_init__`` checks, 5-6 us for the grains of a coupled step, which
-builds several such objects per step (benchmarks/coupled.md, "The step's fixed cost").
+field and the class's ``__post_init__`` checks, a cost a coupled step paid several times per
+step (benchmarks/coupled.md, "The step's fixed cost").
 :func:`evolve` copies the instance's fields and sets the changed ones, without ``__init__``:
 for a step's own updates, whose new values have the shapes and types the checks were made
 for (the caller's responsibility); anything built from user input goes through the class.

@@ -425,11 +425,18 @@ def move_grains(grains: MovingGrains, f: np.ndarray, nx: int, pos_lu, vel_lu, om
     scans, the reference it is tested against), which it updates in place; a listed mapping's
     solid lists stay valid. The owner map is the new mapping's in both cases.
     """
-    old = grains.mapping
-    n = old.n_grains
+    n = grains.mapping.n_grains
     pos = _positions(np.array(pos_lu, dtype=np.float64), n)
     vel = np.array(vel_lu, dtype=np.float64).reshape(n, 2)
     omega = np.array(omega_lu, dtype=np.float64).reshape(n)
+    return move_fresh(grains, f, nx, pos, vel, omega, conserve_mass, by_band)
+
+
+def move_fresh(grains: MovingGrains, f: np.ndarray, nx: int, pos: np.ndarray, vel: np.ndarray,
+               omega: np.ndarray, conserve_mass: bool = True, by_band: bool = True):
+    """:func:`move_grains` for arrays handed over as the coupled step makes them: float64,
+    C-contiguous, (N, 2), (N, 2), (N,), finite positions; kept without a copy or a check."""
+    old = grains.mapping
     if old.band is not None or (by_band and not old.links and band_fits(old)):
         return _move_band(grains, f, nx, pos, vel, omega, conserve_mass)
     moved = moved_grains(old, pos)  # the others crossed no node: nothing to cover or refill

@@ -48,7 +48,7 @@ from numba import njit
 from simulator.coupling.boundary import is_interpolated
 from simulator.coupling.exchange import MovingGrains, fill_solid, stream_with_grains, with_grains
 from simulator.coupling.light import added_mass_si, with_virtual_mass
-from simulator.coupling.refill import move_grains
+from simulator.coupling.refill import move_fresh
 from simulator.dem import integrate
 from simulator.dem.particles import Particles
 from simulator.laps import no_lap
@@ -129,9 +129,27 @@ class CoupledState:
     step: int = 0
 
 
+@njit(cache=True, error_model="numpy")
+def _lattice_arrays(pos_si, vel_si, omega_si, dx, dt):
+    """(pos / dx, vel dt / dx, omega dt, whether every position is finite), new arrays, in
+    NumPy's order of operations (one compiled call instead of four NumPy ones per step)."""
+    n = omega_si.shape[0]
+    pos = np.empty((n, 2))
+    vel = np.empty((n, 2))
+    omega = np.empty(n)
+    finite = True
+    for g in range(n):
+        for k in range(2):
+            pos[g, k] = pos_si[g, k] / dx
+            vel[g, k] = vel_si[g, k] * dt / dx
+            finite &= math.isfinite(pos[g, k])
+        omega[g] = omega_si[g] * dt
+    return pos, vel, omega, finite
+
+
 def lattice_view(units: LatticeUnits, p: Particles):
     """(pos, vel, omega) of the grains in lattice units."""
-    return (p.pos / units.dx_si, p.vel * units.dt_si / units.dx_si, p.omega * units.dt_si)
+    return _lattice_arrays(p.pos, p.vel, p.omega, units.dx_si, units.dt_si)[:3]
 
 
 def build(fluid: solver.Fluid, fluid_state: solver.FluidState, units: LatticeUnits,
@@ -224,8 +242,13 @@ def step(c: Coupling, s: CoupledState, lap=no_lap) -> CoupledState:
     lap("hold")
     dem = integrate.advance(s.dem, c.n_sub)
     lap("dem")
-    grains, impulse, angular, _, _ = move_grains(s.grains, s.fluid.f, s.fluid.nx,
-                                                 *lattice_view(c.units, dem.particles))
+    p = dem.particles
+    pos, vel, omega, finite = _lattice_arrays(p.pos, p.vel, p.omega, c.units.dx_si, c.units.dt_si)
+    if not finite:
+        raise GrainInstabilityError(f"a grain's position is not finite after the DEM sub-steps "
+                                    f"of lattice step {s.step}: the grains diverged; lower the "
+                                    f"time step")
+    grains, impulse, angular, _, _ = move_fresh(s.grains, s.fluid.f, s.fluid.nx, pos, vel, omega)
     lap("move")
     if c.fused:
         fluid = stream_with_grains(c.fluid, s.fluid, grains, lap)

@@ -86,3 +86,15 @@ def test_grain_moving_with_a_uniform_flow_keeps_its_velocity_on_average():
     stokes = c.fluid.relaxation.nu_lu * np.hypot(*u)
     assert np.hypot(*np.mean(forces, axis=0)) < 0.01 * stokes
     assert np.abs(np.array(vels) - u).max() < 0.015 * np.hypot(*u)
+
+
+def test_a_position_made_non_finite_stops_the_step_as_a_guard_error():
+    """A grain whose DEM sub-steps left its position non-finite is stopped before its move
+    reaches the lattice, by the error the run-time guards raise (a failed case with a message,
+    not a crash in the owner map's indexing)."""
+    c, s = box([[12.0, 12.0]], [5.0], 2.0, ny=24, nx=24)
+    s = cs.advance(c, s, 2)
+    s.dem.particles.pos[0, 0] = np.inf
+    with pytest.raises(cs.GrainInstabilityError, match="lattice step 2"):
+        cs.step(c, s)
+    assert issubclass(cs.GrainInstabilityError, cs.GUARD_ERRORS)
