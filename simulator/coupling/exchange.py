@@ -93,10 +93,10 @@ def fill_solid_equilibrium(f, nx, pos, vel, omega, solid_start, solid_y, solid_x
 @njit(parallel=True, **KERNEL)
 def fill_solid_owned(f, nx, owner, pos, vel, omega, rho_solid):
     """:func:`fill_solid_equilibrium` on every interior node that ``owner`` gives a grain,
-    found by one pass over the owner map, rows in parallel (no node lists: their scan of each
-    grain's box cost more than the fill, and the fill in row order writes each plane in
-    sequence). The lattice's EX, EY, W are read as globals: Numba freezes them into constants,
-    so that the nine directions unroll with their e_q known."""
+    found by one pass over the owner map, rows in parallel, instead of node lists rebuilt from
+    a scan of each grain's box (benchmarks/coupled.md, "The run-time check in parallel"). The
+    lattice's EX, EY, W are read as globals: Numba freezes them into constants, so that the
+    nine directions unroll with their e_q known."""
     ny = f.shape[1] - 2
     for y in prange(1, ny + 1):
         row = owner[y]
