@@ -30,32 +30,32 @@ class InstabilityError(RuntimeError):
 
 
 # No fastmath here: the scan must see NaNs, which fastmath's no-NaN flag would let LLVM drop.
+_CS = math.sqrt(CS2)
+
+
 @njit(inline="always", error_model="numpy")
-def _moments(f, y, x):
-    """(rho, j_x, j_y) of node (y, x)."""
+def _bounds(f, y, x):
+    """(rho, |rho - 1|, Mach |u| / c_s) of node (y, x), what the monitor bounds."""
     rho = 0.0
     for q in range(9):
         rho += f[q, y, x]
     jx = f[1, y, x] + f[2, y, x] - f[4, y, x] - f[5, y, x] - f[6, y, x] + f[8, y, x]
     jy = f[2, y, x] + f[3, y, x] + f[4, y, x] - f[6, y, x] - f[7, y, x] - f[8, y, x]
-    return rho, jx, jy
+    return rho, abs(rho - 1.0), math.sqrt(jx * jx + jy * jy) / rho / _CS
 
 
 @njit(cache=True, error_model="numpy")
 def _first_in_row(f, y, nx, rho_dev_max, mach_max):
     """(kind, x, value) of the first bad node of row y, kind == OK if none: per node a
     non-finite population first, then the density, then the Mach number."""
-    cs = math.sqrt(CS2)
     for x in range(1, nx + 1):
         for q in range(9):
             v = f[q, y, x]
             if not math.isfinite(v):
                 return NAN, x, v
-        rho, jx, jy = _moments(f, y, x)
-        dev = abs(rho - 1.0)
+        _, dev, mach = _bounds(f, y, x)
         if dev > rho_dev_max:
             return DENSITY, x, dev
-        mach = math.sqrt(jx * jx + jy * jy) / rho / cs
         if mach > mach_max:
             return MACH, x, mach
     return OK, -1, 0.0
@@ -67,13 +67,10 @@ def _bad_rows(f, nx, rho_dev_max, mach_max, bad):
     non-finite population makes rho non-finite, so one test on rho stands for the nine on the
     populations, and the loop has no exit (rows in parallel, each row's loop vectorised)."""
     ny = f.shape[1] - 2
-    cs = math.sqrt(CS2)
     for y in prange(1, ny + 1):
         hit = False
         for x in range(1, nx + 1):
-            rho, jx, jy = _moments(f, y, x)
-            dev = abs(rho - 1.0)
-            mach = math.sqrt(jx * jx + jy * jy) / rho / cs
+            rho, dev, mach = _bounds(f, y, x)
             hit |= (not math.isfinite(rho)) | (dev > rho_dev_max) | (mach > mach_max)
         bad[y] = 1 if hit else 0
 
@@ -107,7 +104,6 @@ def fluid_extremes(f, nx, owner):
     :mod:`simulator.scenes.shear_cell` (sampled, one pass, no allocation); ``owner`` is the
     haloed solid map of :class:`simulator.coupling.mapping.Mapping`."""
     ny = f.shape[1] - 2
-    cs = math.sqrt(CS2)
     mass = 0.0
     nodes = 0
     dev_max = 0.0
@@ -116,18 +112,12 @@ def fluid_extremes(f, nx, owner):
         for x in range(1, nx + 1):
             if owner[y, x] >= 0:
                 continue
-            rho = 0.0
-            for q in range(9):
-                rho += f[q, y, x]
-            jx = f[1, y, x] + f[2, y, x] - f[4, y, x] - f[5, y, x] - f[6, y, x] + f[8, y, x]
-            jy = f[2, y, x] + f[3, y, x] + f[4, y, x] - f[6, y, x] - f[7, y, x] - f[8, y, x]
+            rho, dev, mach = _bounds(f, y, x)
             mass += rho
             nodes += 1
             # not max(): a NaN must win, so that a record never hides one
-            dev = abs(rho - 1.0)
             if not dev <= dev_max:
                 dev_max = dev
-            mach = math.sqrt(jx * jx + jy * jy) / rho / cs
             if not mach <= mach_max:
                 mach_max = mach
     return mass, nodes, dev_max, mach_max
