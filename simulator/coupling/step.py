@@ -265,11 +265,14 @@ def step(c: Coupling, s: CoupledState, lap=no_lap) -> CoupledState:
 # --------------------------------------------------------------------------- running, checks
 @njit(cache=True, error_model="numpy")
 def _first_fast(vel_si, dt, dx, limit):
-    """(index, |U| dt/dx / c_s) of the first grain not below ``limit`` (NaN included), or -1."""
+    """(index, |U| dt/dx / c_s) of the first grain not below ``limit`` (NaN included), or -1.
+    Each grain is tested on its squared speed in m/s against the bound in m/s (no root or
+    division per grain: the test runs every step); the speed is computed for the one found."""
+    bound_si = limit * math.sqrt(CS2) * dx / dt
+    bound2 = bound_si * bound_si
     for g in range(vel_si.shape[0]):
-        speed = math.hypot(vel_si[g, 0] * dt / dx, vel_si[g, 1] * dt / dx) / math.sqrt(CS2)
-        if not speed <= limit:
-            return g, speed
+        if not vel_si[g, 0] * vel_si[g, 0] + vel_si[g, 1] * vel_si[g, 1] <= bound2:
+            return g, math.hypot(vel_si[g, 0] * dt / dx, vel_si[g, 1] * dt / dx) / math.sqrt(CS2)
     return -1, 0.0
 
 

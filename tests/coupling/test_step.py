@@ -98,3 +98,23 @@ def test_a_position_made_non_finite_stops_the_step_as_a_guard_error():
     with pytest.raises(cs.GrainInstabilityError, match="lattice step 2"):
         cs.step(c, s)
     assert issubclass(cs.GrainInstabilityError, cs.GUARD_ERRORS)
+
+
+@pytest.mark.parametrize("threshold", [0.3, 0.05])
+def test_the_grain_guard_finds_the_first_grain_at_or_above_its_speed_bound(threshold):
+    """The every-step grain check against the speed |U| dt / dx / c_s of each grain, computed
+    the plain way: the first grain at or above the bound (NaN included) is the one found, with
+    its speed; a speed a millionth below the bound passes."""
+    dt, dx = 1.7e-4, 3.1e-4
+    unit = math.sqrt(cs.CS2) * dx / dt  # m/s per unit of the lattice speed over c_s
+    angles = np.linspace(0.1, 6.0, 7)
+    speeds = threshold * np.array([0.2, 0.999999, 0.5, 1.5, 2.0, 0.1, 3.0])
+    vel = (speeds * unit)[:, None] * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    g, speed = cs._first_fast(vel, dt, dx, threshold)
+    assert g == 3
+    assert speed == pytest.approx(math.hypot(*(vel[3] * dt / dx)) / math.sqrt(cs.CS2), rel=1e-15)
+    assert cs._first_fast(vel[:3], dt, dx, threshold) == (-1, 0.0)
+    vel[1, 1] = np.nan
+    assert cs._first_fast(vel, dt, dx, threshold)[0] == 1
+    vel[1] = [np.inf, 0.0]
+    assert cs._first_fast(vel, dt, dx, threshold)[0] == 1
