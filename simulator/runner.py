@@ -34,7 +34,10 @@ import numpy as np
 from simulator import interrupt
 from simulator.io import atomic_path
 
-CHECKPOINT_FORMAT = 2
+#: the layout of a checkpoint and of the states it pickles: raised whenever a pickled state's
+#: fields change, so that a checkpoint of another layout is refused with a message instead of
+#: failing inside a step
+CHECKPOINT_FORMAT = 3
 
 
 class CheckpointError(RuntimeError):

@@ -1,6 +1,7 @@
 """Progress, checkpoints and resume of long runs, on a small fluid run (bitwise reproducible)."""
 import io as stdio
 import os
+import pickle
 import signal
 import subprocess
 import sys
@@ -47,6 +48,16 @@ def test_resume_refuses_a_checkpoint_of_another_run_or_a_missing_one(tmp_path):
         runner.run_steps(state, adv, 40, chunk=10, checkpoint_path=tmp_path / "none.pkl", resume=True)
     ck.write_bytes(b"truncated")
     with pytest.raises(runner.CheckpointError, match="cannot be read"):
+        runner.run_steps(state, adv, 40, chunk=10, checkpoint_path=ck, fingerprint="a", resume=True)
+    # a checkpoint of another layout (an older format) is refused before its state is read
+    runner.run_steps(state, adv, 20, chunk=10, checkpoint_path=ck, checkpoint_every_s=0.0,
+                     fingerprint="a")
+    header = runner.peek_checkpoint(ck)
+    with open(ck, "rb") as fh:
+        pickle.load(fh)
+        rest = fh.read()
+    ck.write_bytes(pickle.dumps(header | {"format": runner.CHECKPOINT_FORMAT - 1}) + rest)
+    with pytest.raises(runner.CheckpointError, match="unknown format"):
         runner.run_steps(state, adv, 40, chunk=10, checkpoint_path=ck, fingerprint="a", resume=True)
 
 

@@ -38,12 +38,14 @@ zeta_n = -ln e / sqrt(pi^2 + ln^2 e). The tangential stiffness is given as kt / 
 
 Parameters are a table ``law[type_i, type_j, :] = (kn, zeta_n, zeta_t, mu_s, kt)`` over the types
 FREE, BOTTOM, TOP (particle kinds) and TYPE_FLAT_WALL (the flat top wall), so that e.g. the top wall is
-frictionless while grains have mu_s = 0.4.
+frictionless while grains have mu_s = 0.4. The force loop over listed pairs reads each pair's
+constants from the neighbour list (:mod:`simulator.dem.pair_law`), computed there at each build.
 
 Why the law is a module-level function and not a kernel argument: Numba can take a jitted
 function as an argument, but a kernel compiled that way is recompiled in every process (its cache
-misses; measured with numba 0.68). The generic loops below therefore call ``pair_force`` by name;
-another law is a different ``pair_force`` with its own row of the table, and no loop changes.
+misses; measured with numba 0.68). The generic loops below therefore call the law by name
+(``constant_force``, its constants from ``pair_law.constants``); another law is a different pair
+of these functions with its own row of the table, and no loop changes.
 """
 from __future__ import annotations
 
@@ -53,14 +55,15 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from simulator.dem import pair_law as pl
 from simulator.dem.neighbours import NeighbourList
 from simulator.dem.particles import BOTTOM, FREE, TOP, Particles
 
 #: the law-table type of the flat top wall (after the particle kinds FREE, BOTTOM, TOP)
 TYPE_FLAT_WALL = 3
 N_TYPES = 4
-KN, ZETA_N, ZETA_T, MU_S, KT = 0, 1, 2, 3, 4
-N_LAW = 5
+#: the law table's columns, defined with the pair constants in :mod:`simulator.dem.pair_law`
+KN, ZETA_N, ZETA_T, MU_S, KT, N_LAW = pl.KN, pl.ZETA_N, pl.ZETA_T, pl.MU_S, pl.KT, pl.N_LAW
 
 #: kt / kn. 0.5 keeps the tangential frequency omega_t = sqrt(kt / m_t) = sqrt(3 kt / m_eff)
 #: (m_t = m_eff / 3 for disks: the slip accelerates by translation and by rotation) at 1.2 times
@@ -139,23 +142,30 @@ def law_table(grain: PairLaw, bottom: PairLaw | None = None, top: PairLaw | None
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def pair_force(overlap, vn, vt, xi, m_eff, law):
-    """Scalar pair law: (A9) and (A10) with the tangential spring (module docstring).
+def constant_force(overlap, vn, vt, xi, kn, gamma_n, kt, gamma_t, mu_s):
+    """Scalar pair law: (A9) and (A10) with the tangential spring (module docstring), given the
+    pair's constants (:func:`simulator.dem.pair_law.constants`).
 
     overlap > 0, vn = d(overlap)/dt, vt = slip speed of i along t, xi = spring elongation already
     advanced over the step (xi_old + v_t dt). Returns (fn, ft, xi): fn > 0 repulsive along -n on
     grain i, ft along t on grain i, and xi cut back to |kt xi| <= mu_s |fn|.
-    With law[KT] = 0, ft is bit for bit the (A10) value -sign(vt) min(gamma_t |vt|, mu_s |fn|).
+    With kt = 0, ft is bit for bit the (A10) value -sign(vt) min(gamma_t |vt|, mu_s |fn|).
     """
-    root = math.sqrt(law[KN] * m_eff)
-    fn = law[KN] * overlap + 2.0 * law[ZETA_N] * root * vn
-    trial = law[KT] * xi + 2.0 * law[ZETA_T] * root * vt
-    limit = law[MU_S] * abs(fn)
+    fn = kn * overlap + gamma_n * vn
+    trial = kt * xi + gamma_t * vt
+    limit = mu_s * abs(fn)
     ft = min(abs(trial), limit)
-    if law[KT] * abs(xi) > limit:
+    if kt * abs(xi) > limit:
         # the spring cannot hold more than the Coulomb force: the excess slides (dissipated)
-        xi = math.copysign(limit / law[KT], xi)
+        xi = math.copysign(limit / kt, xi)
     return fn, -math.copysign(ft, trial), xi
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def pair_force(overlap, vn, vt, xi, m_eff, law):
+    """:func:`constant_force` of a pair with effective mass m_eff and law row ``law``."""
+    kn, gamma_n, kt, gamma_t, mu_s = pl.constants(m_eff, law)
+    return constant_force(overlap, vn, vt, xi, kn, gamma_n, kt, gamma_t, mu_s)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -194,8 +204,11 @@ def pair_geometry(i, j, pos, vel, omega, radius, length_x):
 
 @njit(cache=True, error_model="numpy")
 def accumulate_pair_forces(pairs, n_pairs, pos, vel, omega, vel_half, omega_half, dt, radius,
-                           inv_mass, kind, law, length_x, xi, force, torque):
+                           constants, length_x, xi, force, torque):
     """The generic contact loop: adds the pair law of every touching pair to force, torque.
+
+    constants (n_pairs, 5): each listed pair's (kn, gamma_n, kt, gamma_t, mu_s), as the
+    neighbour list keeps them (:func:`simulator.dem.pair_law.fill_constants`).
 
     vel, omega: the velocities the damping sees (the integrator's predicted full-step ones);
     vel_half, omega_half: the velocities the positions moved with over the last step, which
@@ -213,9 +226,10 @@ def accumulate_pair_forces(pairs, n_pairs, pos, vel, omega, vel_half, omega_half
             xi[k] = 0.0
             continue
         vt_half = slip_velocity(i, j, nx, ny, overlap, vel_half, omega_half, radius)[1]
-        m_eff = 1.0 / (inv_mass[i] + inv_mass[j])
-        fn, ft, xi[k] = pair_force(overlap, vn, vt, xi[k] + vt_half * dt, m_eff,
-                                   law[kind[i], kind[j]])
+        fn, ft, xi[k] = constant_force(overlap, vn, vt, xi[k] + vt_half * dt,
+                                       constants[k, pl.C_KN], constants[k, pl.C_GAMMA_N],
+                                       constants[k, pl.C_KT], constants[k, pl.C_GAMMA_T],
+                                       constants[k, pl.C_MU_S])
         fx = -fn * nx - ft * ny
         fy = -fn * ny + ft * nx
         force[i, 0] += fx

@@ -164,16 +164,16 @@ def _drift(pos, vel, dt, length_x):
 
 @njit(cache=True, error_model="numpy")
 def _forces(pos, vel, omega, vel_half, omega_half, dt, radius, inv_mass, kind, law, length_x,
-            pairs, n_pairs, xi, xi_wall, force, torque, wall_state, wall_params):
+            pairs, n_pairs, xi, constants, xi_wall, force, torque, wall_state, wall_params):
     """F, T of all contacts and the force of the grains on the top wall (written in place), with
     the spring elongations xi (pairs), xi_wall (flat wall) advanced by dt at vel_half, omega_half
-    (see ``contacts.accumulate_pair_forces``)."""
+    (see ``contacts.accumulate_pair_forces``; ``constants``: the listed pairs' law constants)."""
     force[:] = 0.0
     torque[:] = 0.0
     wall_state[wl.FX] = 0.0
     wall_state[wl.FY] = 0.0
     ct.accumulate_pair_forces(pairs, n_pairs, pos, vel, omega, vel_half, omega_half, dt, radius,
-                              inv_mass, kind, law, length_x, xi, force, torque)
+                              constants, length_x, xi, force, torque)
     if int(wall_params[wl.PARAM_MODE]) == wl.MODE_FLAT:
         fx, fy = ct.accumulate_plane_forces(wall_state[wl.Y], 1, wall_params[wl.PARAM_VX],
                                             wall_state[wl.VY], pos, vel, omega, vel_half,
@@ -199,7 +199,7 @@ def _first_half(dt, length_x, pos, vel, omega, force, torque, ext_force, ext_tor
 @njit(cache=True, error_model="numpy")
 def _second_half(dt, length_x, pos, vel, omega, force, torque, ext_force, ext_torque, radius,
                  inv_mass, inv_inertia, kind, law, wall_state, wall_params, pairs, n_pairs, xi,
-                 xi_wall, vel_pred, omega_pred):
+                 constants, xi_wall, vel_pred, omega_pred):
     """Forces at the new positions and predicted velocities (springs advanced at the half-step
     velocities vel, omega), then the closing half kick. vel_pred, omega_pred: scratch."""
     half = 0.5 * dt
@@ -207,7 +207,7 @@ def _second_half(dt, length_x, pos, vel, omega, force, torque, ext_force, ext_to
     omega_pred[:] = omega
     _kick(vel_pred, omega_pred, force, torque, ext_force, ext_torque, inv_mass, inv_inertia, half)
     _forces(pos, vel_pred, omega_pred, vel, omega, dt, radius, inv_mass, kind, law, length_x,
-            pairs, n_pairs, xi, xi_wall, force, torque, wall_state, wall_params)
+            pairs, n_pairs, xi, constants, xi_wall, force, torque, wall_state, wall_params)
     _kick(vel, omega, force, torque, ext_force, ext_torque, inv_mass, inv_inertia, half)
     wl.wall_kick(wall_state, wall_params, length_x, half, ext_force, kind)
     wl.carry_glued(vel, kind, wall_state, wall_params)
@@ -216,7 +216,7 @@ def _second_half(dt, length_x, pos, vel, omega, force, torque, ext_force, ext_to
 @njit(cache=True, error_model="numpy")
 def _advance(n_steps, dt, length_x, pos, vel, omega, force, torque, ext_force, ext_torque,
              radius, inv_mass, inv_inertia, kind, law, wall_state, wall_params,
-             pairs, count, xi, xi_wall, ref_pos, skin, cell_size, builds):
+             pairs, count, xi, constants, xi_wall, ref_pos, skin, cell_size, builds):
     """Run up to n_steps velocity-Verlet steps. Returns the number done: fewer than n_steps only
     when a neighbour build overflows ``pairs``; that step then stops after its drift, with the
     list unchanged, and the caller grows the list and calls :func:`_second_half`."""
@@ -226,14 +226,14 @@ def _advance(n_steps, dt, length_x, pos, vel, omega, force, torque, ext_force, e
         _first_half(dt, length_x, pos, vel, omega, force, torque, ext_force, ext_torque,
                     inv_mass, inv_inertia, kind, wall_state, wall_params)
         if needs_rebuild(pos, ref_pos, length_x, skin):
-            if rebuild_pairs(pos, radius, kind, length_x, cell_size, skin, pairs, count,
-                             xi) > pairs.shape[0]:
+            if rebuild_pairs(pos, radius, kind, inv_mass, law, length_x, cell_size, skin, pairs,
+                             count, xi, constants) > pairs.shape[0]:
                 return s
             ref_pos[:] = pos
             builds[0] += 1
         _second_half(dt, length_x, pos, vel, omega, force, torque, ext_force, ext_torque,
                      radius, inv_mass, inv_inertia, kind, law, wall_state, wall_params, pairs,
-                     count[0], xi, xi_wall, vel_pred, omega_pred)
+                     count[0], xi, constants, xi_wall, vel_pred, omega_pred)
     return n_steps
 
 
@@ -244,8 +244,8 @@ def compute_forces(s: DEMSystem) -> None:
     :func:`advance`)."""
     p, nl = s.particles, s.neighbours
     _forces(p.pos, p.vel, p.omega, p.vel, p.omega, 0.0, p.radius, p.inv_mass, p.kind, s.law,
-            s.length_x, nl.pairs, nl.n_pairs, nl.xi, s.wall.xi, p.force, p.torque, s.wall.state,
-            s.wall.params)
+            s.length_x, nl.pairs, nl.n_pairs, nl.xi, nl.constants, s.wall.xi, p.force, p.torque,
+            s.wall.state, s.wall.params)
 
 
 def advance(s: DEMSystem, n_steps: int) -> DEMSystem:
@@ -260,15 +260,15 @@ def advance(s: DEMSystem, n_steps: int) -> DEMSystem:
         k = _advance(n_steps - done, s.dt_si, s.length_x, p.pos, p.vel, p.omega, p.force,
                      p.torque, p.ext_force, p.ext_torque, p.radius, p.inv_mass, p.inv_inertia,
                      p.kind, s.law, s.wall.state, s.wall.params, nl.pairs, nl.count, nl.xi,
-                     s.wall.xi, nl.ref_pos, nl.skin, nl.cell_size, nl.builds)
+                     nl.constants, s.wall.xi, nl.ref_pos, nl.skin, nl.cell_size, nl.builds)
         if k < n_steps - done:
             # overflow during the build of step k: grow the list, then finish that step
-            s = replace(s, neighbours=rebuild(nl, p, s.length_x))
+            s = replace(s, neighbours=rebuild(nl, p, s.length_x, s.law))
             nl = s.neighbours
             _second_half(s.dt_si, s.length_x, p.pos, p.vel, p.omega, p.force, p.torque,
                          p.ext_force, p.ext_torque, p.radius, p.inv_mass, p.inv_inertia, p.kind,
                          s.law, s.wall.state, s.wall.params, nl.pairs, nl.n_pairs, nl.xi,
-                         s.wall.xi, np.empty_like(p.vel), np.empty_like(p.omega))
+                         nl.constants, s.wall.xi, np.empty_like(p.vel), np.empty_like(p.omega))
             k += 1
         done += k
         s.clock[0] += k
@@ -292,7 +292,7 @@ def make_system(p: Particles, law: np.ndarray, length_x: float, wall: wl.TopWall
         wall = replace(wall, xi=np.zeros(p.n))
     dt = choose_dt(p, law, dt_fraction, dt_si)
     skin = 0.2 * float(np.mean(p.radius)) if skin is None else skin
-    s = DEMSystem(particles=p, wall=wall, neighbours=make_neighbour_list(p, length_x, skin),
+    s = DEMSystem(particles=p, wall=wall, neighbours=make_neighbour_list(p, length_x, skin, law),
                   law=law, length_x=float(length_x), dt_si=dt, clock=np.zeros(2))
     wl.carry_glued(p.vel, p.kind, wall.state, wall.params)
     compute_forces(s)

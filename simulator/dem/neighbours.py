@@ -10,6 +10,10 @@ The pair array has a fixed capacity. A build that finds more pairs than fit writ
 capacity and reports the count needed; :func:`rebuild` then reallocates in Python (outside the
 kernels) and builds again.
 
+Pair constants: ``constants[k]`` holds what the force loop needs of the law for listed pair k
+(:mod:`simulator.dem.pair_law`), filled at every build from the grains' masses and the law table,
+which a list is therefore built with.
+
 Contact history: ``xi[k]`` is the tangential spring elongation of listed pair k (see
 ``contacts``). A rebuild renumbers the pairs, so :func:`rebuild_pairs` carries each elongation
 over by pair identity (i, j), i < j: a contact keeps its spring across any number of rebuilds. A
@@ -24,6 +28,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numba import njit
 
+from simulator.dem.pair_law import N_CONSTANTS, fill_constants
 from simulator.dem.particles import FREE, Particles
 
 
@@ -31,12 +36,14 @@ from simulator.dem.particles import FREE, Particles
 class NeighbourList:
     """pairs (capacity, 2) int64; count[0] = listed pairs (<= capacity: a build that would
     overflow leaves the list as it was, see :func:`rebuild_pairs`);
-    xi (capacity,) tangential spring elongation of each listed pair [m];
+    xi (capacity,) tangential spring elongation of each listed pair [m]; constants (capacity,
+    5) each listed pair's law constants (module docstring);
     ref_pos (N, 2) positions at the last build; skin [m]; cell_size [m]; builds[0] counter."""
 
     pairs: np.ndarray
     count: np.ndarray
     xi: np.ndarray
+    constants: np.ndarray
     ref_pos: np.ndarray
     skin: float
     cell_size: float
@@ -144,11 +151,13 @@ def carry_history(old_pairs, old_xi, n_old, pairs, n_new, xi, n_grains):
 
 
 @njit(cache=True, error_model="numpy")
-def rebuild_pairs(pos, radius, kind, length_x, cell_size, skin, pairs, count, xi):
-    """Build the list in place and carry the spring elongations over (:func:`carry_history`).
+def rebuild_pairs(pos, radius, kind, inv_mass, law, length_x, cell_size, skin, pairs, count, xi,
+                  constants):
+    """Build the list in place, carry the spring elongations over (:func:`carry_history`) and
+    fill the pairs' law constants.
 
-    Returns the number of pairs found. If it exceeds the capacity, pairs, count and xi are left
-    as they were (the caller reallocates and calls again)."""
+    Returns the number of pairs found. If it exceeds the capacity, pairs, count, xi and
+    constants are left as they were (the caller reallocates and calls again)."""
     n_old = count[0]
     old_pairs = pairs[:n_old].copy()
     old_xi = xi[:n_old].copy()
@@ -157,6 +166,7 @@ def rebuild_pairs(pos, radius, kind, length_x, cell_size, skin, pairs, count, xi
         pairs[:n_old] = old_pairs
         return need
     carry_history(old_pairs, old_xi, n_old, pairs, need, xi, pos.shape[0])
+    fill_constants(pairs, need, inv_mass, kind, law, constants)
     count[0] = need
     return need
 
@@ -174,24 +184,26 @@ def needs_rebuild(pos, ref_pos, length_x, skin):
     return False
 
 
-def make_neighbour_list(p: Particles, length_x: float, skin: float,
+def make_neighbour_list(p: Particles, length_x: float, skin: float, law: np.ndarray,
                         capacity: int | None = None) -> NeighbourList:
-    """Allocate and build a list; cell size = 2 r_max + skin."""
+    """Allocate and build a list (``law``: the pair-law table of :mod:`simulator.dem.contacts`);
+    cell size = 2 r_max + skin."""
     if not skin > 0:
         raise ValueError(f"skin must be > 0 (got {skin}); a tenth of the mean diameter is typical")
     cell = 2.0 * float(p.radius.max()) + skin
     cap = capacity if capacity is not None else 4 * p.n + 16
     nl = NeighbourList(pairs=np.zeros((cap, 2), np.int64), count=np.zeros(1, np.int64),
-                       xi=np.zeros(cap), ref_pos=p.pos.copy(), skin=float(skin), cell_size=cell,
+                       xi=np.zeros(cap), constants=np.zeros((cap, N_CONSTANTS)),
+                       ref_pos=p.pos.copy(), skin=float(skin), cell_size=cell,
                        builds=np.zeros(1, np.int64))
-    return rebuild(nl, p, length_x)
+    return rebuild(nl, p, length_x, law)
 
 
-def rebuild(nl: NeighbourList, p: Particles, length_x: float) -> NeighbourList:
+def rebuild(nl: NeighbourList, p: Particles, length_x: float, law: np.ndarray) -> NeighbourList:
     """Build in place, keeping the contact history; on overflow reallocate with 50 % headroom
     (old pairs and elongations copied) and build again."""
-    need = rebuild_pairs(p.pos, p.radius, p.kind, length_x, nl.cell_size, nl.skin, nl.pairs,
-                         nl.count, nl.xi)
+    need = rebuild_pairs(p.pos, p.radius, p.kind, p.inv_mass, law, length_x, nl.cell_size,
+                         nl.skin, nl.pairs, nl.count, nl.xi, nl.constants)
     if need > nl.pairs.shape[0]:
         cap = need + need // 2 + 16
         n = nl.n_pairs
@@ -199,9 +211,9 @@ def rebuild(nl: NeighbourList, p: Particles, length_x: float) -> NeighbourList:
         xi = np.zeros(cap)
         pairs[:n] = nl.pairs[:n]
         xi[:n] = nl.xi[:n]
-        nl = replace(nl, pairs=pairs, xi=xi)
-        rebuild_pairs(p.pos, p.radius, p.kind, length_x, nl.cell_size, nl.skin, nl.pairs,
-                      nl.count, nl.xi)
+        nl = replace(nl, pairs=pairs, xi=xi, constants=np.zeros((cap, N_CONSTANTS)))
+        rebuild_pairs(p.pos, p.radius, p.kind, p.inv_mass, law, length_x, nl.cell_size, nl.skin,
+                      nl.pairs, nl.count, nl.xi, nl.constants)
     nl.ref_pos[:] = p.pos
     nl.builds[0] += 1
     return nl

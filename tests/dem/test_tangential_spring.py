@@ -252,6 +252,7 @@ def _twin(s, **nl_changes):
     p = s.particles.copy()
     nl = s.neighbours
     arrays = dict(pairs=nl.pairs.copy(), count=nl.count.copy(), xi=nl.xi.copy(),
+                  constants=nl.constants.copy(),
                   ref_pos=nl.ref_pos.copy(), builds=nl.builds.copy())
     nl = replace(nl, **(arrays | nl_changes))
     wall = wl.TopWall(s.wall.state.copy(), s.wall.params.copy(), s.wall.xi.copy())
@@ -266,7 +267,7 @@ def test_history_survives_forced_rebuilds(loaded_packing):
     t = _twin(s)
     t.neighbours.pairs[: t.neighbours.n_pairs] = t.neighbours.pairs[t.neighbours.n_pairs - 1::-1]
     t.neighbours.xi[: t.neighbours.n_pairs] = t.neighbours.xi[t.neighbours.n_pairs - 1::-1]
-    t = replace(t, neighbours=rebuild(t.neighbours, t.particles, t.length_x))
+    t = replace(t, neighbours=rebuild(t.neighbours, t.particles, t.length_x, t.law))
     assert _springs(t) == springs
     u = _twin(s)
     compute_forces(u)
@@ -280,6 +281,7 @@ def test_history_survives_forced_rebuilds(loaded_packing):
     plain = _twin(s)
     plain.neighbours.ref_pos[:] += 10 * D            # "moved too far": rebuild at the next step
     over = _twin(s, pairs=s.neighbours.pairs[:n].copy(), xi=s.neighbours.xi[:n].copy(),
+                 constants=s.neighbours.constants[:n].copy(),
                  skin=2 * s.neighbours.skin)         # a wider skin finds more pairs than fit
     over.neighbours.ref_pos[:] += 10 * D
     for t in (plain, over):

@@ -168,7 +168,7 @@ def stretch_column(dem: DEMSystem, y_bottom: float, case: Case, target_phi: floa
     p.vel[free] = 0.0
     p.omega[free] = 0.0
     dem.wall.state[wl.VY] = 0.0
-    return replace(dem, neighbours=nb.rebuild(dem.neighbours, p, dem.length_x))
+    return replace(dem, neighbours=nb.rebuild(dem.neighbours, p, dem.length_x, dem.law))
 
 
 def contact_laws(case: Case) -> np.ndarray:
