@@ -67,8 +67,8 @@ def test_each_listed_pair_carries_the_constants_of_its_law_after_any_build():
     assert nl.n_pairs > 8 and nl.constants.shape == (nl.pairs.shape[0], pl.N_CONSTANTS)
     for k, (i, j) in enumerate(nl.pairs[:nl.n_pairs]):
         row = LAW[p.kind[i], p.kind[j]]
-        m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]) if p.kind[j] == FREE \
-            and p.kind[i] == FREE else (p.mass[i] if p.kind[i] == FREE else p.mass[j])
+        # a glued grain's mass is infinite in the contact: m_eff from the free partners only
+        m_eff = 1.0 / sum(1.0 / p.mass[g] for g in (i, j) if p.kind[g] == FREE)
         gamma = 2.0 * math.sqrt(row[ct.KN] * m_eff)
         np.testing.assert_allclose(nl.constants[k], [row[ct.KN], gamma * row[ct.ZETA_N], row[ct.KT],
                                                      gamma * row[ct.ZETA_T], row[ct.MU_S]],
